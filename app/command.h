@@ -1,0 +1,34 @@
+// Subcommands of the crushbench program register themselves here (one file app/cmd_<name>.cpp each),
+// so adding a subcommand touches no other file.
+#pragma once
+
+#include <functional>
+#include <string>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+
+namespace crush::app {
+
+// Exit codes of every subcommand.
+inline constexpr int kExitOk = 0;
+inline constexpr int kExitFailure = 1;    // the run worked but a check failed (validate, tests of results)
+inline constexpr int kExitUsage = 2;      // bad flags, bad scene keys or values, missing files
+
+// Thrown by a subcommand for bad input: main prints "crushbench <cmd>: error: <what>" on one line and exits 2.
+struct UsageError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+struct CommandSpec {
+  std::string name;
+  std::string description;
+  // Adds the subcommand's options to `sub` and returns the function that runs it (its exit code).
+  std::function<std::function<int()>(CLI::App& sub)> setup;
+};
+
+// Called from a static initialiser in each cmd_*.cpp. Returns true so it can initialise a bool.
+bool register_command(CommandSpec spec);
+const std::vector<CommandSpec>& registered_commands();
+
+}  // namespace crush::app

@@ -1,0 +1,24 @@
+// Every tolerance of solver/ in one place, each with its meaning and unit.
+// Lengths are relative to a body's size (its circumscribed diameter d) unless the name says otherwise.
+#pragma once
+
+namespace crush::tol {
+
+// Plane split: a vertex whose signed distance to the cut plane is below this fraction of d counts as
+// lying on the plane (it is shared by both parts instead of producing a sliver edge). Unit: fraction of d.
+inline constexpr double kSplitOnPlane = 1e-10;
+
+// Hull and polygon bookkeeping: two points closer than this fraction of d are the same point.
+inline constexpr double kSamePoint = 1e-12;
+
+// A face whose area is below this fraction of d^2 is dropped as degenerate. Unit: fraction of d^2.
+inline constexpr double kDegenerateFaceArea = 1e-14;
+
+// Convexity check: a vertex may lie at most this fraction of d outside a face plane. Unit: fraction of d.
+inline constexpr double kConvexitySlack = 1e-9;
+
+// Hull input: a point set whose smallest principal extent is below this fraction of its largest is
+// reported as (near-)coplanar rather than handed to Qhull. Unit: ratio.
+inline constexpr double kHullCoplanarRatio = 1e-9;
+
+}  // namespace crush::tol

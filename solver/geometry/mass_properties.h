@@ -1,0 +1,41 @@
+// Exact mass properties of a convex polyhedron by the divergence theorem (sum over the faces of
+// tetrahedra against a reference point), and the shape measures the paper uses.
+#pragma once
+
+#include "solver/common/types.h"
+#include "solver/geometry/polyhedron.h"
+
+namespace crush {
+
+struct MassProperties {
+  double volume = 0.0;            // V
+  double mass = 0.0;              // density * V
+  Vec3 centroid = Vec3::Zero();   // centre of mass (uniform density)
+  Mat3 inertia = Mat3::Zero();    // inertia tensor about the centroid, in the vertices' frame, density included
+  // Principal moments I1 >= I2 >= I3 (the paper's order) and their unit axes as the columns of
+  // principal_axes (a right-handed rotation: body principal frame -> vertices' frame).
+  Vec3 principal_moments = Vec3::Zero();
+  Mat3 principal_axes = Mat3::Identity();
+};
+
+// Exact volume, centroid and inertia. density > 0 scales mass and inertia only.
+MassProperties compute_mass_properties(const ConvexPolyhedron& p, double density = 1.0);
+
+// The grain measures of physics.md (Grains).
+struct GrainMeasures {
+  MassProperties mass;
+  // Extents of the vertices along the principal axes, sorted a <= b <= c (the paper's aspect
+  // lengths; lambda = a / c). extent_axes column k is the principal axis of extents[k].
+  Vec3 extents = Vec3::Zero();
+  Mat3 extent_axes = Mat3::Identity();
+  double circumscribed_diameter = 0.0;        // d = 2 max |v - centroid|
+  double volume_equivalent_diameter = 0.0;    // (6 V / pi)^(1/3)
+};
+
+GrainMeasures measure_grain(const ConvexPolyhedron& p, double density = 1.0);
+
+// Principal axes of a symmetric 3x3 tensor, moments sorted descending, axes a right-handed frame
+// with a deterministic sign convention (largest component of each axis positive, third = first x second).
+void principal_frame(const Mat3& tensor, Vec3& moments_desc, Mat3& axes);
+
+}  // namespace crush
