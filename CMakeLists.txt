@@ -140,8 +140,24 @@ if(CRUSHBENCH_TESTS)
           CRUSHBENCH_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
           CRUSHBENCH_BINARY_DIR="${CMAKE_BINARY_DIR}"
           CRUSHBENCH_PYTHON="${CRUSHBENCH_PYTHON}")
-        target_link_libraries(test_${name} PRIVATE crush_io crush_reference crush_validation crush_solver
-                              GTest::gtest GTest::gtest_main)
+        # Each test program links only the layer it tests, so one folder's work in progress never
+        # breaks another folder's build.
+        if(name STREQUAL "geometry")
+          set(test_deps solver_geometry)
+        elseif(name STREQUAL "contact")
+          set(test_deps solver_contact)
+        elseif(name STREQUAL "breakage")
+          set(test_deps solver_breakage)
+        elseif(name STREQUAL "validation")
+          set(test_deps crush_validation)
+        elseif(name STREQUAL "dynamics")
+          set(test_deps crush_solver)
+        elseif(name STREQUAL "reference")
+          set(test_deps crush_reference)
+        else()
+          set(test_deps crush_io crush_reference crush_validation crush_solver)
+        endif()
+        target_link_libraries(test_${name} PRIVATE ${test_deps} GTest::gtest GTest::gtest_main)
         gtest_discover_tests(test_${name} PROPERTIES LABELS "unit;${name}" DISCOVERY_TIMEOUT 60)
       endif()
     endif()

@@ -1,0 +1,68 @@
+#include "solver/geometry/polyhedron.h"
+
+#include <gtest/gtest.h>
+
+#include "geometry/test_shapes.h"
+
+namespace crush {
+namespace {
+
+TEST(Polyhedron, CubeTopology) {
+  const auto c = test::make_box(1, 1, 1);
+  EXPECT_EQ(c.vertex_count(), 8);
+  EXPECT_EQ(c.face_count(), 6);
+  EXPECT_EQ(c.edge_count(), 12);
+  for (int v = 0; v < 8; ++v) EXPECT_EQ(c.neighbors(v).size(), 3);
+  for (int e = 0; e < c.edge_count(); ++e) {
+    const auto f = c.edge_faces(e);
+    EXPECT_NE(f[0], f[1]);
+    EXPECT_NEAR(c.face_normal(f[0]).dot(c.face_normal(f[1])), 0.0, 1e-15);  // adjacent cube faces are orthogonal
+  }
+  EXPECT_EQ(c.support_index({1, 1, 1}), 6);
+  EXPECT_EQ(c.face_normal(1), Vec3(0, 0, 1));
+  EXPECT_DOUBLE_EQ(c.face_offset(1), 1.0);
+}
+
+TEST(Polyhedron, RejectsOpenWrongWoundAndNonConvex) {
+  std::vector<Vec3> v = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
+  ConvexPolyhedron p;
+  // Missing a face: not closed.
+  EXPECT_EQ(ConvexPolyhedron::from_faces(v, {{0, 2, 1}, {0, 1, 3}, {0, 3, 2}}, p), GeometryStatus::kTooFewPoints);
+  EXPECT_EQ(ConvexPolyhedron::from_faces(v, {{0, 2, 1}, {0, 1, 3}, {0, 3, 2}, {1, 3, 2}}, p),
+            GeometryStatus::kNotClosed);  // one face wound the wrong way
+  // All faces inverted: closed, but inward.
+  EXPECT_EQ(ConvexPolyhedron::from_faces(v, {{0, 1, 2}, {0, 3, 1}, {0, 2, 3}, {1, 3, 2}}, p),
+            GeometryStatus::kNotOutward);
+  // Out-of-range index and NaN.
+  EXPECT_EQ(ConvexPolyhedron::from_faces(v, {{0, 2, 9}, {0, 1, 3}, {0, 3, 2}, {1, 2, 3}}, p),
+            GeometryStatus::kInvalidInput);
+  auto bad = v;
+  bad[1].x() = NAN;
+  EXPECT_EQ(ConvexPolyhedron::from_faces(bad, {{0, 2, 1}, {0, 1, 3}, {0, 3, 2}, {1, 2, 3}}, p),
+            GeometryStatus::kInvalidInput);
+  // A non-convex closed shape: a cube whose top-face centre is pushed in (top split into 4 triangles).
+  std::vector<Vec3> cv = {{-1, -1, -1}, {1, -1, -1}, {1, 1, -1}, {-1, 1, -1}, {-1, -1, 1},
+                          {1, -1, 1},   {1, 1, 1},   {-1, 1, 1}, {0, 0, 0.5}};
+  std::vector<std::vector<int>> cf = {{0, 3, 2, 1}, {0, 1, 5, 4}, {2, 3, 7, 6}, {1, 2, 6, 5}, {0, 4, 7, 3},
+                                      {4, 5, 8},    {5, 6, 8},    {6, 7, 8},    {7, 4, 8}};
+  EXPECT_EQ(ConvexPolyhedron::from_faces(cv, cf, p), GeometryStatus::kNotConvex);
+  EXPECT_EQ(p.vertex_count(), 0);  // left unchanged on failure
+}
+
+TEST(Polyhedron, TransformedMovesPlanes) {
+  const auto c = test::make_box(1, 1, 1);
+  Pose pose;
+  pose.rotation = Quat(Eigen::AngleAxisd(0.3, Vec3(1, 2, 3).normalized()));
+  pose.translation = Vec3(5, -2, 7);
+  const auto m = c.transformed(pose);
+  for (int f = 0; f < m.face_count(); ++f)
+    for (int v : m.face(f)) EXPECT_NEAR(m.face_normal(f).dot(m.vertex(v)), m.face_offset(f), 1e-13);
+}
+
+TEST(Polyhedron, StatusNames) {
+  EXPECT_STREQ(to_string(GeometryStatus::kCoplanar), "coplanar");
+  EXPECT_STREQ(to_string(GeometryStatus::kNotClosed), "not_closed");
+}
+
+}  // namespace
+}  // namespace crush
