@@ -38,6 +38,12 @@ int main(int argc, char** argv) {
     runners[sub] = spec->setup(*sub);
   }
 
+  if (argc > 1 && argv[1][0] != '-' && by_name.count(argv[1]) == 0) {
+    std::string known;
+    for (const auto& kv : by_name) known += (known.empty() ? "" : ", ") + kv.first;
+    std::cerr << "crushbench: error: unknown command '" << argv[1] << "' (commands: " << known << ")\n";
+    return kExitUsage;
+  }
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
