@@ -9,7 +9,7 @@ std::uint64_t Rng::below(std::uint64_t n) {
   const std::uint64_t limit = std::numeric_limits<std::uint64_t>::max() - std::numeric_limits<std::uint64_t>::max() % n;
   std::uint64_t x;
   do {
-    x = engine_();
+    x = next_u64();
   } while (x >= limit);
   return x % n;
 }

@@ -17,10 +17,21 @@ class Rng {
  public:
   explicit Rng(std::uint64_t seed) : engine_(seed) {}
 
-  std::uint64_t next_u64() { return engine_(); }
+  std::uint64_t next_u64() {
+    ++draws_;
+    return engine_();
+  }
 
   // Uniform in [0, 1): the top 53 bits of one engine draw, scaled by 2^-53.
-  double uniform() { return static_cast<double>(engine_() >> 11) * 0x1.0p-53; }
+  double uniform() { return static_cast<double>(next_u64() >> 11) * 0x1.0p-53; }
+
+  // Raw engine draws so far; a generator re-seeded and advanced by skip(draws()) continues identically
+  // (checkpoints store seed and draw count instead of the engine's state).
+  std::uint64_t draws() const { return draws_; }
+  void skip(std::uint64_t n) {
+    engine_.discard(n);
+    draws_ += n;
+  }
 
   // Uniform in [lo, hi).
   double uniform(double lo, double hi) { return lo + (hi - lo) * uniform(); }
@@ -40,6 +51,7 @@ class Rng {
 
  private:
   std::mt19937_64 engine_;
+  std::uint64_t draws_ = 0;
 };
 
 }  // namespace crush

@@ -1,0 +1,164 @@
+// The verification scenes of the NSCD solver (issue: rest, incline, stack, plate compression, closed box).
+#include <cmath>
+
+#include <gtest/gtest.h>
+
+#include "scene/verify_util.h"
+#include "solver/breakage/grain_stress.h"
+
+namespace crush {
+namespace {
+
+TEST(Verify, RestPlateForceEqualsWeight) {
+  // One cube dropped from 1% of its size above the plate settles; tolerance: plate force = weight to
+  // 1e-6 relative (the issue), overlap below 1e-9 d (nothing pushes a resting grain into the plate:
+  // the Signorini condition holds the end-of-step gap at zero up to rounding).
+  Scene s = test::cube_scene(1);
+  s.grain.placement = Placement::kExplicit;
+  s.grain.positions = {Vec3(0, 0, 0.0125 * 1.01)};
+  auto sim = test::build_or_fail(s);
+  ASSERT_TRUE(sim);
+  StepStats last;
+  for (int i = 0; i < 4000; ++i) last = sim->step().stats;
+  const Body& b = sim->world().bodies()[0];
+  const double weight = b.mass * 9.8;
+  EXPECT_NEAR(last.bottom_force, weight, 1e-6 * weight);
+  double lowest = 1e9;
+  for (const Vec3& v : b.shape->vertices()) lowest = std::min(lowest, b.pose.apply(v).z());
+  EXPECT_GT(lowest, -1e-9 * b.diameter) << "overlap with the plate";
+  EXPECT_LT(lowest, 1e-9 * b.diameter) << "hovering above the plate";
+  EXPECT_LT(b.velocity.norm(), 1e-9);
+  EXPECT_EQ(last.status, StepStatus::kOk);
+}
+
+struct Incline {
+  const char* name;
+  double tan_theta;
+};
+
+class InclineTest : public ::testing::TestWithParam<Incline> {};
+
+TEST_P(InclineTest, StickBelowSlideAbove) {
+  // A cube on the plate under gravity tilted by theta. mu = 0.3: tan(theta) < mu sticks; above it slides with
+  // a = g (sin theta - mu cos theta), checked to 1% (the issue's tolerance).
+  const double mu = 0.3, g = 9.8, tan_t = GetParam().tan_theta;
+  const double theta = std::atan(tan_t);
+  Scene s = test::cube_scene(1, 0.0125, mu);
+  s.container.gravity = Vec3(g * std::sin(theta), 0.0, -g * std::cos(theta));
+  auto sim = test::build_or_fail(s);
+  ASSERT_TRUE(sim);
+  for (int i = 0; i < 200; ++i) sim->step();
+  const double x0 = sim->world().bodies()[0].pose.translation.x();
+  const double v0 = sim->world().bodies()[0].velocity.x();
+  const int steps = 2000;
+  for (int i = 0; i < steps; ++i) sim->step();
+  const Body& b = sim->world().bodies()[0];
+  const double t = steps * s.time.dt;
+  if (tan_t < mu) {
+    EXPECT_LT(std::abs(b.pose.translation.x() - x0), 1e-9 * b.diameter);
+    EXPECT_LT(b.velocity.norm(), 1e-9);
+  } else {
+    const double a_expected = g * (std::sin(theta) - mu * std::cos(theta));
+    const double a_measured = (b.velocity.x() - v0) / t;
+    EXPECT_NEAR(a_measured, a_expected, 0.01 * a_expected);
+    // It slides without lifting or tipping.
+    EXPECT_LT(std::abs(b.velocity.z()), 1e-6);
+    EXPECT_LT(b.angular_velocity.norm(), 1e-6);
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Cases, InclineTest, ::testing::Values(Incline{"stick", 0.2}, Incline{"slide", 0.5}),
+                         [](const ::testing::TestParamInfo<Incline>& i) { return std::string(i.param.name); });
+
+TEST(Verify, StackOfTenCubesStaysAtRest) {
+  // Ten cubes stacked exactly: no drift over 10^4 steps (tolerance 1e-9 d in position, the drift a
+  // well-posed velocity-level scheme should show is zero up to rounding).
+  Scene s = test::cube_scene(10);
+  s.solver.gs_tolerance = 1e-10;
+  auto sim = test::build_or_fail(s);
+  ASSERT_TRUE(sim);
+  std::vector<Vec3> start;
+  for (const Body& b : sim->world().bodies()) start.push_back(b.pose.translation);
+  int unconverged = 0;
+  for (int i = 0; i < 10000; ++i) unconverged += sim->step().stats.status != StepStatus::kOk;
+  const auto& bodies = sim->world().bodies();
+  double drift = 0.0;
+  for (std::size_t i = 0; i < bodies.size(); ++i) drift = std::max(drift, (bodies[i].pose.translation - start[i]).norm());
+  EXPECT_LT(drift, 1e-9 * bodies[0].diameter);
+  EXPECT_EQ(unconverged, 0);
+  // The plate carries the whole stack.
+  double bottom = 0.0;
+  for (const Contact& c : sim->world().contacts())
+    if (c.a == kBottomPlate) bottom += c.impulse.x() / s.time.dt;
+  const double weight = 10 * bodies[0].mass * 9.8;
+  EXPECT_NEAR(bottom, weight, 1e-6 * weight);
+}
+
+TEST(Verify, PlateCompressionForceAndStress) {
+  // An unbreakable box between plates, the top plate moving down at constant rate: the top-plate force
+  // equals the sum of the contact normal forces on it, and the grain's stress Eq. (2) gives
+  // sigma_zz = -F / A for a prism of cross-section A (sigma_zz = -F h / V).
+  Scene s = test::cube_scene(1);
+  s.loading.mode = LoadingMode::kDisplacement;
+  s.loading.rate = 2.5e-4;
+  s.loading.h0_m = 0.025 + 1e-6;
+  auto sim = test::build_or_fail(s);
+  ASSERT_TRUE(sim);
+  for (int i = 0; i < 100; ++i) sim->step();
+  // The plate advances into a rigid grain: after contact the grain is held; the force is what the
+  // Signorini condition needs to stop the plate's approach (the plate is kinematic).
+  const auto& contacts = sim->world().contacts();
+  double sum_normal = 0.0;
+  std::vector<ContactImpulse> loads;
+  for (const Contact& c : contacts) {
+    const Vec3 p = c.impulse_world();
+    if (c.a == kTopPlate) sum_normal += c.impulse.x() / s.time.dt;
+    loads.push_back({c.point, p});
+  }
+  const double f = sim->top_force();
+  ASSERT_GT(f, 0.0);
+  EXPECT_NEAR(f, sum_normal, 1e-12 * f);
+  const Body& b = sim->world().bodies()[0];
+  const StressState st = grain_stress_from_impulses(loads, s.time.dt, b.pose.translation, b.volume);
+  const double area = 0.025 * 0.025;
+  EXPECT_NEAR(st.tensor(2, 2), -f / area, 1e-6 * f / area);
+}
+
+TEST(Verify, ClosedBoxGainsNoEnergy) {
+  // Cubes with random velocities in a closed container (plates and cylinder), no gravity: with e = 0 and
+  // dissipative friction the kinetic energy may only fall. Checked step by step with a relative slack of
+  // 1e-9 for rounding.
+  Scene s = test::cube_scene(6);
+  s.grain.placement = Placement::kRandom;
+  s.grain.random_orientation = true;
+  s.grain.shape = GrainShape::kRandomHull;
+  s.grain.size_m = 0.01;
+  s.container.cylinder = true;
+  s.container.cylinder_radius_m = 0.04;
+  s.container.gravity = Vec3::Zero();
+  s.loading.mode = LoadingMode::kDisplacement;
+  s.loading.rate = 0.0;
+  s.loading.h0_m = 0.08;
+  s.solver.gs_tolerance = 1e-10;
+  auto sim = test::build_or_fail(s);
+  ASSERT_TRUE(sim);
+  Rng rng(3);
+  for (Body& b : sim->mutable_world().mutable_bodies()) {
+    b.velocity = 0.2 * rng.unit_vector();
+    b.angular_velocity = 5.0 * rng.unit_vector();
+  }
+  double ke = sim->world().kinetic_energy();
+  const double ke0 = ke;
+  int gains = 0;
+  for (int i = 0; i < 4000; ++i) {
+    sim->step();
+    const double now = sim->world().kinetic_energy();
+    if (now > ke * (1.0 + 1e-9) + 1e-15 * ke0) ++gains;
+    ke = now;
+  }
+  EXPECT_EQ(gains, 0);
+  EXPECT_LT(ke, ke0);
+}
+
+}  // namespace
+}  // namespace crush

@@ -1,0 +1,41 @@
+// Helpers for the verification scenes: build a Simulation and step it.
+#pragma once
+
+#include <memory>
+#include <string>
+
+#include <gtest/gtest.h>
+
+#include "solver/scene/simulation.h"
+
+namespace crush::test {
+
+inline std::unique_ptr<Simulation> build_or_fail(const Scene& scene) {
+  std::unique_ptr<Simulation> sim;
+  std::string why;
+  const BuildStatus s = Simulation::build(scene, sim, why);
+  EXPECT_EQ(s, BuildStatus::kOk) << why;
+  return sim;
+}
+
+// A cube of half-edge h at rest on the plate (placement kStack puts it exactly on the plate), friction mu,
+// no deposition, no top plate, brute-force pairs.
+inline Scene cube_scene(int count, double h = 0.0125, double mu = 0.3) {
+  Scene s;
+  s.name = "cubes";
+  s.grain.shape = GrainShape::kCube;
+  s.grain.size_m = h;
+  s.grain.count = count;
+  s.grain.placement = Placement::kStack;
+  s.grain.random_orientation = false;
+  s.container.cylinder = false;
+  s.deposition.enabled = false;
+  s.solver.friction = mu;
+  s.solver.brute_force_pairs = true;
+  s.solver.gs_tolerance = 1e-12;
+  s.solver.gs_max_iterations = 5000;
+  s.time.dt = 5e-5;
+  return s;
+}
+
+}  // namespace crush::test
