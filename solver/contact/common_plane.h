@@ -3,8 +3,18 @@
 // its separation the signed gap (the exact distance when apart, minus the minimum translation
 // distance when overlapping), and the features of both bodies nearest to it give the contact points:
 // one (point contact), two (line) or the clipped overlap polygon (area).
-#pragma once
+//
+// How (solver/contact/cp_*.{h,cpp}): everything in A's body frame (one cancellation of the world
+// translations). GJK on the Minkowski difference M = B - A gives the exact distance of separated pairs
+// (it stops when the support point is already in its simplex). Overlapping or touching pairs go to EPA
+// from GJK's simplex: the closest face of the inner polytope is a lower bound of the depth and the
+// support value along its normal an upper bound, so EPA stops on a certificate (bracket below
+// contact_tol::kEpaStop * s). Warm: EPA continues from the cached polytope re-evaluated at the new poses
+// (accepted only if still convex, so the bound argument holds); separated pairs restart GJK from the
+// cached simplex. If any fast step reports failure, an exhaustive separating-axis test / feature-pair
+// distance answers (exact, slow). The manifold is described in cp_manifold.h.
 
+#include <array>
 #include <cstdint>
 
 #include "solver/common/types.h"
@@ -19,25 +29,86 @@ struct CommonPlaneOptions {
   // Use and refresh the per-pair cache (the previous step's plane).
   bool warm_start = true;
   // Relative accuracy of the plane search, as a fraction of the smaller body's size.
+  // (Not used: GJK and EPA stop on the certificates of contact_tolerances.h, kGjkRelative and kEpaStop,
+  // which are tighter. Kept for the API.)
   double tolerance = 1e-12;
+  // Cap on GJK and on EPA iterations each; reaching it sends the query to the exhaustive fallback.
   int max_iterations = 64;
   // Features within this fraction of the size of the plane join the manifold (face-face -> area).
+  // The size is s = the larger circumscribed radius of the two bodies about their body origins. Clipped
+  // points are kept while their gap is at most max(gap, 0) + manifold_tolerance * s.
   double manifold_tolerance = 1e-6;
 };
 
-// What a pair keeps between steps: the last common plane in B's body frame and the features that
-// defined it. Plain data; zero-initialised means "cold".
+// What a pair keeps between steps: the last common plane in A's body frame and the features that
+// defined it. Plain data; zero-initialised (or default-constructed) means "cold".
+//
+// Besides the lead's fields, it keeps what makes a warm query cheap and still certified:
+//  - separated pairs: GJK's final simplex (vertex index pairs), from which GJK restarts;
+//  - overlapping pairs: EPA's final polytope (index pairs and triangles). After a small motion it is
+//    re-evaluated at the new poses; if still convex, it is an inner polytope of the Minkowski
+//    difference again, and EPA continues from it: usually one support query certifies the answer.
+// About 0.85 kB per pair (sizeof). feature_kind: 0 none, 1 separated (simplex kept), 2 overlapping (polytope kept),
+// 3 overlapping (polytope too large to keep: the next query runs cold).
 struct CommonPlaneCache {
+  static constexpr int kMaxPolytopeVertices = 40;
+  static constexpr int kMaxPolytopeFaces = 2 * kMaxPolytopeVertices - 4;
+
   bool valid = false;
   Vec3 normal_in_a = Vec3::UnitZ();   // last normal, in A's body frame
-  std::int32_t feature_a = -1;
-  std::int32_t feature_b = -1;
+  std::int32_t feature_a = -1;        // last support vertex of A (hill-climbing start)
+  std::int32_t feature_b = -1;        // last support vertex of B
   std::int32_t feature_kind = 0;
+
+  std::int32_t simplex_count = 0;
+  std::array<std::int32_t, 4> simplex_a{};
+  std::array<std::int32_t, 4> simplex_b{};
+
+  std::int32_t polytope_vertices = 0;
+  std::int32_t polytope_faces = 0;
+  std::array<std::int16_t, kMaxPolytopeVertices> polytope_a{};
+  std::array<std::int16_t, kMaxPolytopeVertices> polytope_b{};
+  // Per face: vertices (3), neighbours (3), and the neighbour's edge index (2 bits each, packed).
+  std::array<std::array<std::uint8_t, 7>, kMaxPolytopeFaces> polytope_face{};
+
+  // Manifold: the faces meeting at the last support vertex of A and of B (reused after a sound check).
+  static constexpr int kMaxVertexFaces = 12;
+  std::int32_t manifold_vertex_a = -1;
+  std::int32_t manifold_vertex_b = -1;
+  std::int32_t manifold_faces_a_count = 0;
+  std::int32_t manifold_faces_b_count = 0;
+  std::array<std::int16_t, kMaxVertexFaces> manifold_faces_a{};
+  std::array<std::int16_t, kMaxVertexFaces> manifold_faces_b{};
+};
+
+// Per-query diagnostics (optional): which path answered.
+enum class CommonPlanePath : std::uint8_t {
+  kNone = 0,
+  kGjk,            // separated: GJK distance
+  kGjkEpa,         // overlapping / touching: GJK then EPA from its simplex
+  kWarmEpa,        // overlapping: EPA continued from the cached polytope
+  kWarmGjk,        // separated: GJK from the cached simplex
+  kFallbackSat,    // the fast path reported failure: exhaustive separating axes (exact, slow)
+  kFallbackDistance,   // ... and exhaustive feature-pair distance
+};
+const char* to_string(CommonPlanePath p);
+
+struct CommonPlaneStats {
+  CommonPlanePath path = CommonPlanePath::kNone;
+  int support_calls = 0;
+  int gjk_iterations = 0;
+  int epa_iterations = 0;
 };
 
 // Shapes are given in their body frames with their poses (as a simulation holds them).
 ContactResult common_plane_contact(const ConvexPolyhedron& a, const Pose& pose_a, const ConvexPolyhedron& b,
                                    const Pose& pose_b, const CommonPlaneOptions& options = {},
                                    CommonPlaneCache* cache = nullptr);
+
+// The same, reporting which path answered (tests, benchmarks). stats may be null.
+ContactResult common_plane_contact_with_stats(const ConvexPolyhedron& a, const Pose& pose_a,
+                                              const ConvexPolyhedron& b, const Pose& pose_b,
+                                              const CommonPlaneOptions& options, CommonPlaneCache* cache,
+                                              CommonPlaneStats* stats);
 
 }  // namespace crush

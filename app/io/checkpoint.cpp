@@ -1,0 +1,405 @@
+#include "app/io/checkpoint.h"
+
+#include <cstring>
+#include <memory>
+#include <type_traits>
+
+namespace crush::io {
+
+const char* to_string(CheckpointStatus s) {
+  switch (s) {
+    case CheckpointStatus::kOk: return "ok";
+    case CheckpointStatus::kNotFound: return "not_found";
+    case CheckpointStatus::kBadMagic: return "bad_magic";
+    case CheckpointStatus::kBadVersion: return "bad_version";
+    case CheckpointStatus::kForeignEndian: return "foreign_endian";
+    case CheckpointStatus::kTruncated: return "truncated";
+    case CheckpointStatus::kChecksum: return "checksum_mismatch";
+    case CheckpointStatus::kCorrupt: return "corrupt";
+    case CheckpointStatus::kWriteFailed: return "write_failed";
+  }
+  return "unknown";
+}
+
+namespace {
+
+// The checkpoint lists every field of these structs by hand. When one grows, its size changes and the
+// build stops here: add the field to encode/decode below and bump kCheckpointVersion.
+static_assert(sizeof(World::State) == 6 * 8, "World::State changed: update checkpoint.cpp");
+static_assert(sizeof(Simulation::State) == 64, "Simulation::State changed: update checkpoint.cpp");
+static_assert(sizeof(BreakEvent) == 88, "BreakEvent changed: update checkpoint.cpp");
+static_assert(sizeof(Body) == 224, "Body changed: update checkpoint.cpp");
+
+constexpr char kMagic[8] = {'C', 'R', 'U', 'S', 'H', 'C', 'K', 'P'};
+constexpr std::uint32_t kEndianMarker = 0x01020304u;
+// Sanity bounds against a corrupt count allocating the machine away.
+constexpr std::uint64_t kMaxCount = std::uint64_t{1} << 32;
+
+std::uint64_t fnv1a(const char* data, std::size_t n) {
+  std::uint64_t h = 0xcbf29ce484222325ULL;
+  for (std::size_t i = 0; i < n; ++i) {
+    h ^= static_cast<unsigned char>(data[i]);
+    h *= 0x100000001b3ULL;
+  }
+  return h;
+}
+
+class Writer {
+ public:
+  template <class T>
+  void put(const T& v) {
+    static_assert(std::is_trivially_copyable_v<T>);
+    const auto* p = reinterpret_cast<const char*>(&v);
+    buf_.append(p, sizeof(T));
+  }
+  void put_vec3(const Vec3& v) {
+    put(v.x());
+    put(v.y());
+    put(v.z());
+  }
+  void put_string(const std::string& s) {
+    put(static_cast<std::uint64_t>(s.size()));
+    buf_.append(s);
+  }
+  std::string& bytes() { return buf_; }
+
+ private:
+  std::string buf_;
+};
+
+struct ReadFailure {
+  CheckpointStatus status;
+  std::string what;
+};
+
+class Reader {
+ public:
+  Reader(const char* data, std::size_t n) : p_(data), n_(n) {}
+  template <class T>
+  T get(const char* what) {
+    static_assert(std::is_trivially_copyable_v<T>);
+    if (pos_ + sizeof(T) > n_) throw ReadFailure{CheckpointStatus::kTruncated, what};
+    T v;
+    std::memcpy(&v, p_ + pos_, sizeof(T));
+    pos_ += sizeof(T);
+    return v;
+  }
+  Vec3 get_vec3(const char* what) {
+    const double x = get<double>(what), y = get<double>(what), z = get<double>(what);
+    return Vec3(x, y, z);
+  }
+  std::uint64_t get_count(const char* what) {
+    const auto c = get<std::uint64_t>(what);
+    if (c > kMaxCount || c > n_ - pos_ + 1) throw ReadFailure{CheckpointStatus::kCorrupt, what};
+    return c;
+  }
+  std::string get_string(const char* what) {
+    const std::uint64_t len = get_count(what);
+    if (pos_ + len > n_) throw ReadFailure{CheckpointStatus::kTruncated, what};
+    std::string s(p_ + pos_, static_cast<std::size_t>(len));
+    pos_ += static_cast<std::size_t>(len);
+    return s;
+  }
+  std::size_t position() const { return pos_; }
+
+ private:
+  const char* p_;
+  std::size_t n_;
+  std::size_t pos_ = 0;
+};
+
+template <class E>
+E get_enum(Reader& r, E last, const char* what) {
+  const auto v = r.get<std::uint8_t>(what);
+  if (v > static_cast<std::uint8_t>(last)) throw ReadFailure{CheckpointStatus::kCorrupt, what};
+  return static_cast<E>(v);
+}
+
+void put_body(Writer& w, const Body& b) {
+  w.put(b.id);
+  w.put(static_cast<std::int32_t>(b.generation));
+  w.put(b.volume);
+  w.put(b.mass);
+  w.put_vec3(b.inertia);
+  w.put(b.diameter);
+  w.put(b.radius);
+  w.put(b.pose.rotation.w());
+  w.put(b.pose.rotation.x());
+  w.put(b.pose.rotation.y());
+  w.put(b.pose.rotation.z());
+  w.put_vec3(b.pose.translation);
+  w.put_vec3(b.velocity);
+  w.put_vec3(b.angular_velocity);
+  w.put(static_cast<std::uint8_t>(b.pf_sample.has_value()));
+  w.put(b.pf_sample.value_or(0.0));
+  const ConvexPolyhedron& s = *b.shape;
+  w.put(static_cast<std::uint64_t>(s.vertex_count()));
+  for (const Vec3& v : s.vertices()) w.put_vec3(v);
+  const auto faces = s.face_lists();
+  w.put(static_cast<std::uint64_t>(faces.size()));
+  for (const auto& f : faces) {
+    w.put(static_cast<std::uint64_t>(f.size()));
+    for (int i : f) w.put(static_cast<std::int32_t>(i));
+  }
+  for (int f = 0; f < s.face_count(); ++f) {
+    w.put_vec3(s.face_normal(f));
+    w.put(s.face_offset(f));
+  }
+}
+
+bool same_bits(double a, double b) { return std::memcmp(&a, &b, sizeof(double)) == 0; }
+
+void get_body(Reader& r, Body& b, StoredPlanes& planes, std::uint8_t& exact) {
+  b.id = r.get<std::int64_t>("body.id");
+  b.generation = r.get<std::int32_t>("body.generation");
+  b.volume = r.get<double>("body.volume");
+  b.mass = r.get<double>("body.mass");
+  b.inertia = r.get_vec3("body.inertia");
+  b.diameter = r.get<double>("body.diameter");
+  b.radius = r.get<double>("body.radius");
+  const double qw = r.get<double>("body.pose"), qx = r.get<double>("body.pose"), qy = r.get<double>("body.pose"),
+               qz = r.get<double>("body.pose");
+  b.pose.rotation = Quat(qw, qx, qy, qz);  // the stored coefficients as they are: no renormalisation
+  b.pose.translation = r.get_vec3("body.pose");
+  b.velocity = r.get_vec3("body.velocity");
+  b.angular_velocity = r.get_vec3("body.angular_velocity");
+  const auto has_pf = r.get<std::uint8_t>("body.pf_sample");
+  const double pf = r.get<double>("body.pf_sample");
+  if (has_pf > 1) throw ReadFailure{CheckpointStatus::kCorrupt, "body.pf_sample"};
+  if (has_pf) b.pf_sample = pf;
+  else b.pf_sample.reset();
+  const std::uint64_t nv = r.get_count("shape.vertices");
+  std::vector<Vec3> verts(static_cast<std::size_t>(nv));
+  for (auto& v : verts) v = r.get_vec3("shape.vertices");
+  const std::uint64_t nf = r.get_count("shape.faces");
+  std::vector<std::vector<int>> faces(static_cast<std::size_t>(nf));
+  for (auto& f : faces) {
+    const std::uint64_t k = r.get_count("shape.face");
+    f.resize(static_cast<std::size_t>(k));
+    for (int& i : f) i = r.get<std::int32_t>("shape.face");
+  }
+  planes.normals.resize(static_cast<std::size_t>(nf));
+  planes.offsets.resize(static_cast<std::size_t>(nf));
+  for (std::size_t f = 0; f < nf; ++f) {
+    planes.normals[f] = r.get_vec3("shape.planes");
+    planes.offsets[f] = r.get<double>("shape.planes");
+  }
+  ConvexPolyhedron shape;
+  if (ConvexPolyhedron::from_faces(verts, faces, shape) != GeometryStatus::kOk)
+    throw ReadFailure{CheckpointStatus::kCorrupt, "shape of body " + std::to_string(b.id)};
+  exact = 1;
+  for (int f = 0; f < shape.face_count(); ++f) {
+    const auto fi = static_cast<std::size_t>(f);
+    for (int k = 0; k < 3; ++k)
+      if (!same_bits(shape.face_normal(f)[k], planes.normals[fi][k])) exact = 0;
+    if (!same_bits(shape.face_offset(f), planes.offsets[fi])) exact = 0;
+  }
+  b.shape = std::make_shared<const ConvexPolyhedron>(std::move(shape));
+}
+
+void put_event(Writer& w, const BreakEvent& e) {
+  w.put(e.time_s);
+  w.put(e.step);
+  w.put(e.parent_id);
+  w.put(static_cast<std::int32_t>(e.generation));
+  w.put(static_cast<std::uint8_t>(e.mode));
+  w.put(e.sigma_eff_Pa);
+  w.put(e.sigma_critical_Pa);
+  w.put(e.sigma_zz_Pa);
+  w.put(e.diameter_m);
+  w.put(e.top_force_N);
+  w.put(e.cut_area_m2);
+  w.put(static_cast<std::uint8_t>(e.split_done));
+  w.put(static_cast<std::uint8_t>(e.split_status));
+}
+
+BreakEvent get_event(Reader& r) {
+  BreakEvent e;
+  e.time_s = r.get<double>("event.time_s");
+  e.step = r.get<std::int64_t>("event.step");
+  e.parent_id = r.get<std::int64_t>("event.parent_id");
+  e.generation = r.get<std::int32_t>("event.generation");
+  e.mode = get_enum(r, FailureMode::kShear, "event.mode");
+  e.sigma_eff_Pa = r.get<double>("event.sigma_eff");
+  e.sigma_critical_Pa = r.get<double>("event.sigma_critical");
+  e.sigma_zz_Pa = r.get<double>("event.sigma_zz");
+  e.diameter_m = r.get<double>("event.diameter");
+  e.top_force_N = r.get<double>("event.top_force");
+  e.cut_area_m2 = r.get<double>("event.cut_area");
+  const auto done = r.get<std::uint8_t>("event.split_done");
+  if (done > 1) throw ReadFailure{CheckpointStatus::kCorrupt, "event.split_done"};
+  e.split_done = done != 0;
+  e.split_status = get_enum(r, SplitStatus::kDegenerateHull, "event.split_status");
+  return e;
+}
+
+template <class T>
+void put_bytes_vector(Writer& w, const std::vector<T>& v) {
+  w.put(static_cast<std::uint64_t>(v.size()));
+  for (const T& x : v) w.put(x);
+}
+
+}  // namespace
+
+std::string encode_checkpoint(const Checkpoint& c) {
+  Writer w;
+  w.bytes().append(kMagic, sizeof kMagic);
+  w.put(kCheckpointVersion);
+  w.put(kEndianMarker);
+  const std::size_t payload_start = w.bytes().size();
+  w.put_string(c.scene_toml);
+  // Simulation::State
+  w.put(static_cast<std::uint8_t>(c.sim.phase));
+  w.put(static_cast<std::uint8_t>(c.sim.status));
+  w.put(c.sim.fracture_area);
+  w.put(c.sim.load_start_time);
+  w.put(c.sim.plate_start_height);
+  w.put(c.sim.last_top_force);
+  w.put(c.sim.loading_steps);
+  w.put(static_cast<std::int32_t>(c.sim.settled_steps));
+  w.put(c.sim.rng_state_draws);
+  // World::State
+  w.put(c.world.time);
+  w.put(c.world.steps);
+  w.put(c.world.top_z);
+  w.put(c.world.top_v);
+  w.put(c.world.top_target_z);
+  w.put(c.world.next_id);
+  // Bodies and events
+  w.put(static_cast<std::uint64_t>(c.bodies.size()));
+  for (const Body& b : c.bodies) put_body(w, b);
+  w.put(static_cast<std::uint64_t>(c.events.size()));
+  for (const BreakEvent& e : c.events) put_event(w, e);
+  // Runner
+  const RunnerState& rs = c.runner;
+  w.put(static_cast<std::uint8_t>(rs.resume_phase));
+  w.put(rs.timeseries_rows);
+  w.put(rs.last_timeseries_step);
+  put_bytes_vector(w, rs.snapshot_h_done);
+  put_bytes_vector(w, rs.snapshot_force_done);
+  w.put(static_cast<std::uint64_t>(rs.vtk_frames.size()));
+  for (const PvdEntry& e : rs.vtk_frames) {
+    w.put(e.frame);
+    w.put(e.time_s);
+  }
+  const RunCounters& k = rs.counters;
+  w.put(k.steps);
+  w.put(k.total_gs_iterations);
+  w.put(k.max_gs_iterations);
+  w.put(k.unconverged_steps);
+  w.put(k.max_residual);
+  w.put(k.total_contacts);
+  w.put(k.contact_failures);
+  w.put(k.removed_grains);
+  w.put(k.wall_time_s);
+  const std::string& b = w.bytes();
+  w.put(fnv1a(b.data() + payload_start, b.size() - payload_start));
+  return w.bytes();
+}
+
+CheckpointStatus decode_checkpoint(const std::string& bytes, Checkpoint& out, std::string& why) {
+  const std::size_t header = sizeof kMagic + 2 * sizeof(std::uint32_t);
+  if (bytes.size() < header + sizeof(std::uint64_t)) {
+    why = "file shorter than the header";
+    return bytes.size() >= sizeof kMagic && std::memcmp(bytes.data(), kMagic, sizeof kMagic) == 0
+               ? CheckpointStatus::kTruncated
+               : CheckpointStatus::kBadMagic;
+  }
+  if (std::memcmp(bytes.data(), kMagic, sizeof kMagic) != 0) {
+    why = "not a crushbench checkpoint";
+    return CheckpointStatus::kBadMagic;
+  }
+  std::uint32_t version = 0, endian = 0;
+  std::memcpy(&version, bytes.data() + sizeof kMagic, sizeof version);
+  std::memcpy(&endian, bytes.data() + sizeof kMagic + sizeof version, sizeof endian);
+  if (endian != kEndianMarker) {
+    why = "byte order of another machine";
+    return CheckpointStatus::kForeignEndian;
+  }
+  if (version != kCheckpointVersion) {
+    why = "format version " + std::to_string(version) + ", this program reads " + std::to_string(kCheckpointVersion);
+    return CheckpointStatus::kBadVersion;
+  }
+  const std::size_t payload_end = bytes.size() - sizeof(std::uint64_t);
+  std::uint64_t stored = 0;
+  std::memcpy(&stored, bytes.data() + payload_end, sizeof stored);
+  if (fnv1a(bytes.data() + header, payload_end - header) != stored) {
+    why = "checksum of the contents does not match (truncated or modified file)";
+    return CheckpointStatus::kChecksum;
+  }
+  Checkpoint c;
+  try {
+    Reader r(bytes.data() + header, payload_end - header);
+    c.scene_toml = r.get_string("scene");
+    c.sim.phase = get_enum(r, Phase::kDone, "sim.phase");
+    c.sim.status = get_enum(r, RunStatus::kNoGrains, "sim.status");
+    c.sim.fracture_area = r.get<double>("sim.fracture_area");
+    c.sim.load_start_time = r.get<double>("sim.load_start_time");
+    c.sim.plate_start_height = r.get<double>("sim.plate_start_height");
+    c.sim.last_top_force = r.get<double>("sim.last_top_force");
+    c.sim.loading_steps = r.get<std::int64_t>("sim.loading_steps");
+    c.sim.settled_steps = r.get<std::int32_t>("sim.settled_steps");
+    c.sim.rng_state_draws = r.get<std::uint64_t>("sim.rng_state_draws");
+    c.world.time = r.get<double>("world.time");
+    c.world.steps = r.get<std::int64_t>("world.steps");
+    c.world.top_z = r.get<double>("world.top_z");
+    c.world.top_v = r.get<double>("world.top_v");
+    c.world.top_target_z = r.get<double>("world.top_target_z");
+    c.world.next_id = r.get<std::int64_t>("world.next_id");
+    const std::uint64_t nb = r.get_count("bodies");
+    c.bodies.resize(static_cast<std::size_t>(nb));
+    c.stored_planes.resize(static_cast<std::size_t>(nb));
+    c.planes_exact.resize(static_cast<std::size_t>(nb));
+    for (std::size_t i = 0; i < nb; ++i) get_body(r, c.bodies[i], c.stored_planes[i], c.planes_exact[i]);
+    const std::uint64_t ne = r.get_count("events");
+    for (std::size_t i = 0; i < ne; ++i) c.events.push_back(get_event(r));
+    RunnerState& rs = c.runner;
+    rs.resume_phase = get_enum(r, Phase::kDone, "runner.resume_phase");
+    rs.timeseries_rows = r.get<std::int64_t>("runner.timeseries_rows");
+    rs.last_timeseries_step = r.get<std::int64_t>("runner.last_timeseries_step");
+    rs.snapshot_h_done.resize(static_cast<std::size_t>(r.get_count("runner.snapshot_h_done")));
+    for (auto& x : rs.snapshot_h_done) x = r.get<std::uint8_t>("runner.snapshot_h_done");
+    rs.snapshot_force_done.resize(static_cast<std::size_t>(r.get_count("runner.snapshot_force_done")));
+    for (auto& x : rs.snapshot_force_done) x = r.get<std::uint8_t>("runner.snapshot_force_done");
+    rs.vtk_frames.resize(static_cast<std::size_t>(r.get_count("runner.vtk_frames")));
+    for (auto& e : rs.vtk_frames) {
+      e.frame = r.get<std::int64_t>("runner.vtk_frames");
+      e.time_s = r.get<double>("runner.vtk_frames");
+    }
+    RunCounters& k = rs.counters;
+    k.steps = r.get<std::int64_t>("counters");
+    k.total_gs_iterations = r.get<std::int64_t>("counters");
+    k.max_gs_iterations = r.get<std::int64_t>("counters");
+    k.unconverged_steps = r.get<std::int64_t>("counters");
+    k.max_residual = r.get<double>("counters");
+    k.total_contacts = r.get<std::int64_t>("counters");
+    k.contact_failures = r.get<std::int64_t>("counters");
+    k.removed_grains = r.get<std::int64_t>("counters");
+    k.wall_time_s = r.get<double>("counters");
+    if (r.position() != payload_end - header) {
+      why = "trailing bytes after the contents";
+      return CheckpointStatus::kCorrupt;
+    }
+  } catch (const ReadFailure& f) {
+    why = f.what;
+    return f.status;
+  }
+  out = std::move(c);
+  return CheckpointStatus::kOk;
+}
+
+CheckpointStatus write_checkpoint(const std::string& path, const Checkpoint& c) {
+  return write_file_atomic(path, encode_checkpoint(c)) == IoStatus::kOk ? CheckpointStatus::kOk
+                                                                         : CheckpointStatus::kWriteFailed;
+}
+
+CheckpointStatus read_checkpoint(const std::string& path, Checkpoint& out, std::string& why) {
+  std::string bytes;
+  if (read_whole_file(path, bytes) != IoStatus::kOk) {
+    why = "no checkpoint at '" + path + "'";
+    return CheckpointStatus::kNotFound;
+  }
+  return decode_checkpoint(bytes, out, why);
+}
+
+}  // namespace crush::io

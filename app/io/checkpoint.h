@@ -1,0 +1,96 @@
+// checkpoint.bin: everything a resumed run needs to continue bit for bit where the checkpoint was
+// taken: the resolved scene (TOML, so the resume rebuilds the same Simulation), Simulation::State,
+// World::State, every body (id, body-frame shape with its exact face planes, mass properties, pose,
+// velocities, generation, P_f sample), the break events, and the run loop's own state (timeseries rows
+// written, snapshots taken, ParaView frames, solver statistics so far).
+//
+// Format (version 1), little-endian host layout (the header carries an endianness marker and the reader
+// refuses a foreign one): "CRUSHCKP" | u32 version | u32 0x01020304 | payload | u64 FNV-1a of payload.
+// Doubles are their raw IEEE-754 bits, so write -> read gives the same bits.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "app/io/atomic_file.h"
+#include "solver/dynamics/body.h"
+#include "solver/dynamics/world.h"
+#include "solver/scene/simulation.h"
+
+namespace crush::io {
+
+inline constexpr std::uint32_t kCheckpointVersion = 1;
+
+// Statistics the run loop accumulates over all steps (summed across resumes).
+struct RunCounters {
+  std::int64_t steps = 0;                 // world steps taken
+  std::int64_t total_gs_iterations = 0;
+  std::int64_t max_gs_iterations = 0;
+  std::int64_t unconverged_steps = 0;     // StepStatus::kNotConverged
+  double max_residual = 0.0;
+  std::int64_t total_contacts = 0;        // sum over steps of contact points in the problem
+  std::int64_t contact_failures = 0;      // narrow-phase failures (pairs skipped), summed
+  std::int64_t removed_grains = 0;        // by the generation cap
+  double wall_time_s = 0.0;               // of the processes before this one
+};
+
+struct PvdEntry {
+  std::int64_t frame = 0;  // the <n> of vtk/grains_<n>.vtp and vtk/forces_<n>.vtp
+  double time_s = 0.0;
+};
+
+// The run loop's state beyond the simulation.
+struct RunnerState {
+  Phase resume_phase = Phase::kDeposition;  // the phase to continue in if a step limit stopped the run
+  std::int64_t timeseries_rows = 0;         // data rows of timeseries.csv to keep on resume
+  std::int64_t last_timeseries_step = -1;
+  std::vector<std::uint8_t> snapshot_h_done;
+  std::vector<std::uint8_t> snapshot_force_done;
+  std::vector<PvdEntry> vtk_frames;
+  RunCounters counters;
+};
+
+// A body's face planes as stored (the rebuilt shape's planes may differ in the last bits, see below).
+struct StoredPlanes {
+  std::vector<Vec3> normals;
+  std::vector<double> offsets;
+};
+
+struct Checkpoint {
+  std::string scene_toml;
+  Simulation::State sim;
+  World::State world;
+  std::vector<Body> bodies;
+  std::vector<BreakEvent> events;
+  RunnerState runner;
+  // Filled by decode: the planes stored for each body, and whether the shape rebuilt from vertices and
+  // faces (ConvexPolyhedron::from_faces) reproduces them bit for bit. A body-frame shape made by
+  // make_body() carries planes rotated from the world shape, which from_faces does not recompute
+  // exactly; the caller may substitute an identical shape it has (e.g. the initial grains of a fresh
+  // build) and must report the rest as inexact.
+  std::vector<StoredPlanes> stored_planes;
+  std::vector<std::uint8_t> planes_exact;
+};
+
+enum class CheckpointStatus : std::uint8_t {
+  kOk = 0,
+  kNotFound,       // no file
+  kBadMagic,       // not a crushbench checkpoint
+  kBadVersion,     // another format version
+  kForeignEndian,  // written on a machine of the other byte order
+  kTruncated,      // shorter than its contents say
+  kChecksum,       // contents do not match the stored checksum
+  kCorrupt,        // a value out of its range (enum, count, shape that does not rebuild)
+  kWriteFailed,    // see the IoStatus of write_file_atomic
+};
+const char* to_string(CheckpointStatus s);
+
+std::string encode_checkpoint(const Checkpoint& c);
+// `why` names the field that failed (for kCorrupt, kTruncated).
+CheckpointStatus decode_checkpoint(const std::string& bytes, Checkpoint& out, std::string& why);
+
+CheckpointStatus write_checkpoint(const std::string& path, const Checkpoint& c);
+CheckpointStatus read_checkpoint(const std::string& path, Checkpoint& out, std::string& why);
+
+}  // namespace crush::io

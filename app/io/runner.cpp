@@ -1,0 +1,332 @@
+#include "app/io/runner.h"
+
+#include <unistd.h>
+
+#include <chrono>
+#include <csignal>
+#include <cstring>
+#include <filesystem>
+#include <iostream>
+#include <memory>
+
+#include "app/io/checkpoint.h"
+#include "app/io/progress.h"
+#include "app/io/scene_file.h"
+#include "app/io/vtk_writer.h"
+#include "app/io/writers.h"
+
+namespace crush::io {
+namespace {
+
+namespace fs = std::filesystem;
+
+volatile std::sig_atomic_t g_signal = 0;
+
+extern "C" void on_signal(int sig) { g_signal = sig; }
+
+// Installs SIGINT/SIGTERM handlers that only set a flag (the loop checks it between steps), and puts
+// the previous handlers back when the run ends. A signal during the input checks and the build (before
+// the loop) is handled the same way: the loop then stops before its first step.
+class SignalGuard {
+ public:
+  SignalGuard() {
+    g_signal = 0;
+    struct sigaction sa;
+    std::memset(&sa, 0, sizeof sa);
+    sa.sa_handler = on_signal;
+    // SA_RESETHAND: a second Ctrl-C (while the checkpoint is being written) ends the process at once;
+    // the atomic writes keep the previous checkpoint and summary intact then.
+    sa.sa_flags = SA_RESTART | SA_RESETHAND;
+    sigemptyset(&sa.sa_mask);
+    sigaction(SIGINT, &sa, &old_int_);
+    sigaction(SIGTERM, &sa, &old_term_);
+  }
+  ~SignalGuard() {
+    sigaction(SIGINT, &old_int_, nullptr);
+    sigaction(SIGTERM, &old_term_, nullptr);
+  }
+  SignalGuard(const SignalGuard&) = delete;
+  SignalGuard& operator=(const SignalGuard&) = delete;
+
+ private:
+  struct sigaction old_int_ {};
+  struct sigaction old_term_ {};
+};
+
+void check_io(IoStatus s, const std::string& what) {
+  if (s != IoStatus::kOk) throw std::runtime_error("cannot write " + what + ": " + to_string(s));
+}
+
+bool same_bits(const Vec3& a, const Vec3& b) { return std::memcmp(a.data(), b.data(), 3 * sizeof(double)) == 0; }
+
+// True when `shape` has exactly the stored vertices and planes (bit for bit).
+bool shape_matches(const ConvexPolyhedron& shape, const ConvexPolyhedron& rebuilt, const StoredPlanes& planes) {
+  if (shape.vertex_count() != rebuilt.vertex_count() || shape.face_count() != rebuilt.face_count()) return false;
+  for (int i = 0; i < shape.vertex_count(); ++i)
+    if (!same_bits(shape.vertex(i), rebuilt.vertex(i))) return false;
+  if (shape.face_lists() != rebuilt.face_lists()) return false;
+  for (int f = 0; f < shape.face_count(); ++f) {
+    const auto fi = static_cast<std::size_t>(f);
+    if (!same_bits(shape.face_normal(f), planes.normals[fi])) return false;
+    const double a = shape.face_offset(f), b = planes.offsets[fi];
+    if (std::memcmp(&a, &b, sizeof a) != 0) return false;
+  }
+  return true;
+}
+
+std::unique_ptr<Simulation> build_or_throw(const Scene& scene, const std::string& source) {
+  std::unique_ptr<Simulation> sim;
+  std::string why;
+  const BuildStatus st = Simulation::build(scene, sim, why);
+  if (st != BuildStatus::kOk || !sim)
+    throw SceneError(source + ": cannot build the simulation (" + std::string(to_string(st)) + "): " + why);
+  return sim;
+}
+
+class Run {
+ public:
+  explicit Run(const RunOptions& o) : opt_(o) {}
+  int execute();
+
+ private:
+  void prepare_fresh();
+  void prepare_resume();
+  void after_step(const SimulationStepInfo& info, Phase phase_before);
+  void write_row(const SimulationStepInfo& info);
+  void snapshots();
+  void vtk_frame();
+  void checkpoint();
+  void write_summary(const std::string& status, bool complete);
+  double elapsed() const {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+  }
+
+  RunOptions opt_;
+  std::string dir_;
+  Scene scene_;
+  std::unique_ptr<Simulation> sim_;
+  RunnerState rs_;
+  double wall_before_ = 0.0;
+  std::int64_t last_checkpoint_step_ = -1;
+  TimeseriesWriter ts_;
+  std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now();
+};
+
+void Run::prepare_fresh() {
+  if (opt_.out_dir.empty()) throw InputError("--out DIR is required");
+  scene_ = resolve_scene(opt_.scene_path, opt_.overrides, opt_.has_seed ? &opt_.seed : nullptr);
+  sim_ = build_or_throw(scene_, "scene " + opt_.scene_path);
+  dir_ = opt_.out_dir;
+  // Input is valid: only now touch the output folder.
+  std::error_code ec;
+  fs::create_directories(dir_, ec);
+  if (ec || !fs::is_directory(dir_)) throw InputError("cannot create output folder '" + dir_ + "'");
+  // Outputs of an earlier run in the same folder would otherwise be passed off as this run's.
+  for (const char* f : {"summary.json", "checkpoint.bin", "series.pvd"}) fs::remove(fs::path(dir_) / f, ec);
+  rs_.snapshot_h_done.assign(scene_.output.snapshot_h_m.size(), 0);
+  rs_.snapshot_force_done.assign(scene_.output.snapshot_force_N.size(), 0);
+  rs_.resume_phase = sim_->phase();
+  check_io(ts_.create(dir_ + "/timeseries.csv"), dir_ + "/timeseries.csv");
+}
+
+void Run::prepare_resume() {
+  if (!opt_.scene_path.empty()) throw InputError("give either SCENE or --resume DIR, not both (the checkpoint holds the scene)");
+  if (opt_.has_seed) throw InputError("--seed cannot be changed on --resume (the checkpoint holds the seed)");
+  dir_ = opt_.resume_dir;
+  if (!opt_.out_dir.empty() && fs::path(opt_.out_dir).lexically_normal() != fs::path(dir_).lexically_normal())
+    throw InputError("--out '" + opt_.out_dir + "' differs from --resume '" + dir_ + "' (a resumed run continues in its folder)");
+  const std::string path = dir_ + "/checkpoint.bin";
+  Checkpoint ck;
+  std::string why;
+  const CheckpointStatus cs = read_checkpoint(path, ck, why);
+  if (cs != CheckpointStatus::kOk)
+    throw InputError("checkpoint '" + path + "': " + std::string(to_string(cs)) + (why.empty() ? "" : ": " + why));
+  const std::string source = "checkpoint " + path;
+  Scene scene;
+  apply_scene_toml(scene, ck.scene_toml, source, "", false);
+  for (const std::string& o : opt_.overrides) apply_override(scene, o);
+  validate_scene(scene, source);
+  scene_ = scene;
+  sim_ = build_or_throw(scene_, source);
+  if (ck.runner.snapshot_h_done.size() != scene_.output.snapshot_h_m.size() ||
+      ck.runner.snapshot_force_done.size() != scene_.output.snapshot_force_N.size())
+    throw InputError(source + ": output.snapshot_h_m / snapshot_force_N cannot change on --resume");
+
+  // Shapes: the rebuilt ones are exact unless their planes came from a rotation (make_body). The initial
+  // grains of the fresh build are the same objects as before the checkpoint: use them where they match.
+  int inexact = 0;
+  for (std::size_t i = 0; i < ck.bodies.size(); ++i) {
+    if (ck.planes_exact[i]) continue;
+    bool found = false;
+    for (const Body& b : sim_->world().bodies())
+      if (b.id == ck.bodies[i].id && shape_matches(*b.shape, *ck.bodies[i].shape, ck.stored_planes[i])) {
+        ck.bodies[i].shape = b.shape;
+        found = true;
+        break;
+      }
+    inexact += found ? 0 : 1;
+  }
+  if (inexact > 0)
+    std::cerr << "crushbench run: warning: " << inexact
+              << " bodies (split fragments) restored with face planes recomputed from their vertices; the resumed "
+                 "run may differ from an uninterrupted one in the last bits\n";
+  if (scene_.solver.warm_start)
+    std::cerr << "crushbench run: warning: solver.warm_start = true: the checkpoint does not hold the warm-start "
+                 "impulses and common-plane caches (World::restore clears them), so the resumed run is not "
+                 "bit-identical to an uninterrupted one\n";
+
+  // A run stopped by a step or time limit continues if the (overridden) limit allows it.
+  Simulation::State st = ck.sim;
+  const bool steps_left = scene_.time.max_steps < 0 || ck.world.steps < scene_.time.max_steps;
+  const bool time_left = ck.world.time - st.load_start_time < scene_.time.max_time;
+  if ((st.status == RunStatus::kMaxSteps && steps_left && (ck.runner.resume_phase != Phase::kLoading || time_left)) ||
+      (st.status == RunStatus::kMaxTime && time_left && steps_left)) {
+    st.status = RunStatus::kRunning;
+    st.phase = ck.runner.resume_phase;
+  }
+  sim_->restore(st, ck.world, std::move(ck.bodies), std::move(ck.events));
+  rs_ = ck.runner;
+  wall_before_ = rs_.counters.wall_time_s;
+  last_checkpoint_step_ = ck.world.steps;
+  std::error_code ec;
+  fs::remove(fs::path(dir_) / "summary.json", ec);
+  check_io(ts_.resume(dir_ + "/timeseries.csv", rs_.timeseries_rows), dir_ + "/timeseries.csv");
+  rs_.timeseries_rows = ts_.rows();
+}
+
+void Run::write_row(const SimulationStepInfo& info) {
+  TimeseriesRow row = make_timeseries_row(*sim_, info);
+  row.phase = rs_.resume_phase;  // the phase the step ran in (a stop reports kDone, which says nothing)
+  check_io(ts_.write(row), dir_ + "/timeseries.csv");
+  rs_.timeseries_rows = ts_.rows();
+  rs_.last_timeseries_step = sim_->world().step_count();
+}
+
+void Run::snapshots() {
+  const bool loading = sim_->phase() == Phase::kLoading || rs_.resume_phase == Phase::kLoading;
+  if (!loading) return;
+  const World& w = sim_->world();
+  if (w.walls().top_mode != TopPlateMode::kOff) {
+    const double h = sim_->plate_height();
+    for (std::size_t k = 0; k < scene_.output.snapshot_h_m.size(); ++k)
+      if (!rs_.snapshot_h_done[k] && h <= scene_.output.snapshot_h_m[k]) {
+        check_io(write_snapshot(dir_, height_tag(scene_.output.snapshot_h_m[k]), w), "snapshot");
+        rs_.snapshot_h_done[k] = 1;
+      }
+  }
+  // The applied load in force mode; the measured plate force otherwise.
+  const double load = scene_.loading.mode == LoadingMode::kForce ? sim_->applied_load() : sim_->top_force();
+  for (std::size_t k = 0; k < scene_.output.snapshot_force_N.size(); ++k)
+    if (!rs_.snapshot_force_done[k] && load >= scene_.output.snapshot_force_N[k]) {
+      check_io(write_snapshot(dir_, force_tag(scene_.output.snapshot_force_N[k]), w), "snapshot");
+      rs_.snapshot_force_done[k] = 1;
+    }
+}
+
+void Run::vtk_frame() {
+  const World& w = sim_->world();
+  if (!rs_.vtk_frames.empty() && rs_.vtk_frames.back().frame == w.step_count()) return;
+  check_io(write_vtk_frame(dir_, w.step_count(), w), "vtk frame");
+  rs_.vtk_frames.push_back({w.step_count(), w.time()});
+  check_io(write_series_pvd(dir_, rs_.vtk_frames), dir_ + "/series.pvd");
+}
+
+void Run::checkpoint() {
+  Checkpoint ck;
+  ck.scene_toml = scene_to_toml(scene_);
+  ck.sim = sim_->state();
+  ck.world = sim_->world().state();
+  ck.bodies = sim_->world().bodies();
+  ck.events = sim_->breaks();
+  ck.runner = rs_;
+  ck.runner.counters.wall_time_s = wall_before_ + elapsed();
+  if (write_checkpoint(dir_ + "/checkpoint.bin", ck) != CheckpointStatus::kOk)
+    throw std::runtime_error("cannot write " + dir_ + "/checkpoint.bin");
+  last_checkpoint_step_ = sim_->world().step_count();
+}
+
+void Run::write_summary(const std::string& status, bool complete) {
+  SummaryInfo info;
+  info.scene = scene_to_json(scene_);
+  info.version = opt_.version;
+  info.wall_time_s = wall_before_ + elapsed();
+  info.status = status;
+  info.complete = complete;
+  info.counters = rs_.counters;
+  const std::string text = make_summary(*sim_, info).dump(2) + "\n";
+  check_io(write_file_atomic(dir_ + "/summary.json", text), dir_ + "/summary.json");
+}
+
+void Run::after_step(const SimulationStepInfo& info, Phase phase_before) {
+  RunCounters& k = rs_.counters;
+  if (info.stats.status != StepStatus::kNonFiniteState) {
+    ++k.steps;
+    k.total_gs_iterations += info.stats.iterations;
+    k.max_gs_iterations = std::max<std::int64_t>(k.max_gs_iterations, info.stats.iterations);
+    k.unconverged_steps += info.stats.status == StepStatus::kNotConverged ? 1 : 0;
+    if (info.stats.residual > k.max_residual) k.max_residual = info.stats.residual;
+    k.total_contacts += info.stats.contacts;
+  }
+  k.contact_failures += info.stats.contact_failures;
+  k.removed_grains += info.removed;
+  // The phase this step ran in (a stop sets kDone; a resume past a step limit continues in it).
+  rs_.resume_phase = is_stopped(sim_->status()) ? (info.entered_loading ? Phase::kLoading : phase_before) : sim_->phase();
+  if (sim_->status() == RunStatus::kNonFiniteState) return;
+  const std::int64_t step = sim_->world().step_count();
+  if (step % scene_.output.timeseries_every == 0) write_row(info);
+  snapshots();
+  if (scene_.output.vtk_every > 0 && step % scene_.output.vtk_every == 0) vtk_frame();
+  if (scene_.output.checkpoint_every > 0 && step % scene_.output.checkpoint_every == 0) checkpoint();
+}
+
+int Run::execute() {
+  SignalGuard guard;
+  if (opt_.resume_dir.empty()) prepare_fresh();
+  else prepare_resume();
+
+  ProgressLine progress(!opt_.quiet && ::isatty(STDERR_FILENO) == 1);
+  SimulationStepInfo info;
+  while (!is_stopped(sim_->status())) {
+    if (g_signal != 0) break;
+    const Phase before = sim_->phase();
+    info = sim_->step();
+    after_step(info, before);
+    progress.update(*sim_, elapsed());
+  }
+  progress.finish();
+
+  if (!is_stopped(sim_->status())) {  // interrupted
+    const int sig = g_signal;
+    rs_.resume_phase = sim_->phase();
+    checkpoint();
+    write_summary("interrupted", false);
+    std::cerr << "crushbench run: interrupted by " << (sig == SIGTERM ? "SIGTERM" : "SIGINT") << " at step "
+              << sim_->world().step_count() << "; resume with: crushbench run --resume " << dir_ << "\n";
+    return sig == SIGTERM ? kExitInterruptedTerm : kExitInterruptedInt;
+  }
+
+  const bool non_finite = sim_->status() == RunStatus::kNonFiniteState;
+  // A checkpoint of the final state lets a run stopped by a step or time limit be extended; never one of
+  // a non-finite state (the last good checkpoint stays).
+  if (!non_finite && scene_.output.checkpoint_every > 0 && last_checkpoint_step_ != sim_->world().step_count())
+    checkpoint();
+  if (rs_.last_timeseries_step != sim_->world().step_count()) write_row(info);
+  check_io(write_snapshot(dir_, "final", sim_->world()), "final snapshot");
+  if (scene_.output.vtk_every > 0) vtk_frame();
+  write_summary(to_string(sim_->status()), true);
+  if (non_finite) {
+    std::cerr << "crushbench run: non-finite state (NaN/inf) at step " << sim_->world().step_count()
+              << "; the run stopped\n";
+    return 1;
+  }
+  return 0;
+}
+
+}  // namespace
+
+int run_scene(const RunOptions& options) {
+  Run run(options);
+  return run.execute();
+}
+
+}  // namespace crush::io

@@ -1,0 +1,47 @@
+// `crushbench run`: from a scene file (or a checkpoint) to a finished run on disk.
+//
+//   crushbench run SCENE --out DIR [--set key=value ...] [--seed N] [--quiet]
+//   crushbench run --resume DIR [--set key=value ...] [--quiet]
+//
+// Writes into DIR: timeseries.csv, fragments_<tag>.csv / contacts_<tag>.csv snapshots (and _final),
+// vtk/*.vtp + series.pvd (output.vtk_every > 0), checkpoint.bin (output.checkpoint_every > 0, and on
+// SIGINT/SIGTERM), and summary.json last (atomically).
+//
+// Exit codes: 0 the run completed (any stop criterion, also a step or time limit, or no grains left);
+// 1 NaN/inf in the state (summary.json says non_finite_state, complete: true; the last checkpoint stays)
+// or an internal failure (an output could not be written); 2 bad input, detected before DIR is created
+// or touched (no summary.json); 130 / 143 interrupted by SIGINT / SIGTERM (checkpoint.bin written,
+// summary.json with complete: false and status "interrupted"; a second signal while that is written ends
+// the process at once, leaving the previous checkpoint and summary intact).
+#pragma once
+
+#include <cstdint>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace crush::io {
+
+// Bad command-line input (not a scene key): one line, exit code 2.
+struct InputError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+struct RunOptions {
+  std::string scene_path;               // empty with resume
+  std::string out_dir;                  // may be empty with resume (= resume_dir)
+  std::vector<std::string> overrides;   // key=value
+  bool has_seed = false;
+  std::uint64_t seed = 0;
+  std::string resume_dir;
+  bool quiet = false;
+  std::string version = "unknown";
+};
+
+inline constexpr int kExitInterruptedInt = 130;   // 128 + SIGINT
+inline constexpr int kExitInterruptedTerm = 143;  // 128 + SIGTERM
+
+// Runs; returns the exit code. Throws SceneError / InputError for bad input (exit 2 in the caller).
+int run_scene(const RunOptions& options);
+
+}  // namespace crush::io

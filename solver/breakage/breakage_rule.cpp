@@ -1,0 +1,82 @@
+// The breakage rule registry.
+//
+// Registration pattern: each rule lives in one file rule_<name>.cpp and exposes one function
+// `RuleRegistration register_<name>_rule()` returning its name, description and factory. The list below
+// calls each of them: adding a rule is that one new file plus one line here.
+//
+// Why an explicit list and not static self-registering objects in each rule file: solver_breakage is a
+// static library, and the linker only pulls an object file out of a static library when something
+// references one of its symbols. A rule file that only contains a static registrar object is referenced
+// by nobody, so its registration is silently dropped from executables that do not happen to use another
+// symbol of that file (and which ones are dropped depends on link order). Referencing every register_*
+// function from this list makes every rule present in every program that can call make_breakage_rule.
+#include "solver/breakage/breakage_rule.h"
+
+#include <cstddef>
+
+namespace crush {
+
+RuleRegistration register_paper_rule();
+RuleRegistration register_stress_plane_rule();
+RuleRegistration register_random_pf_rule();
+RuleRegistration register_never_rule();
+
+namespace {
+
+// THE list of rules. Order is the order of breakage_rule_names().
+constexpr RuleRegistration (*kRuleList[])() = {
+    &register_paper_rule,
+    &register_stress_plane_rule,
+    &register_random_pf_rule,
+    &register_never_rule,
+};
+
+const std::vector<RuleRegistration>& registry() {
+  // Built once, on first use (thread-safe static initialisation); no static-initialisation-order issue.
+  static const std::vector<RuleRegistration> rules = [] {
+    std::vector<RuleRegistration> r;
+    for (auto reg : kRuleList) r.push_back(reg());
+    return r;
+  }();
+  return rules;
+}
+
+const RuleRegistration* find_rule(const std::string& name) {
+  for (const RuleRegistration& r : registry())
+    if (name == r.name) return &r;
+  return nullptr;
+}
+
+}  // namespace
+
+void BreakageRule::init_grain(GrainState& /*grain*/, Rng& /*rng*/) const {}
+
+GrainState make_grain_state(const ConvexPolyhedron& shape, int generation, double density) {
+  GrainState g;
+  g.measures = measure_grain(shape, density);
+  g.generation = generation;
+  return g;
+}
+
+MadeRule make_breakage_rule(const std::string& name, const BreakageParams& params) {
+  const RuleRegistration* r = find_rule(name);
+  if (r == nullptr) {
+    MadeRule out;
+    out.status = BreakageStatus::kUnknownRule;
+    return out;
+  }
+  return r->factory(params);
+}
+
+std::vector<std::string> breakage_rule_names() {
+  std::vector<std::string> names;
+  for (const RuleRegistration& r : registry()) names.emplace_back(r.name);
+  return names;
+}
+
+const char* breakage_rule_description(const std::string& name) {
+  const RuleRegistration* r = find_rule(name);
+  return r == nullptr ? nullptr : r->description;
+}
+
+}  // namespace crush

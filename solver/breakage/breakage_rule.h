@@ -1,0 +1,104 @@
+// The breakage rule interface: given a grain and its stress, does it break, in which mode, and along
+// which plane. Rules are chosen by name (the scene file's breakage rule) through make_breakage_rule.
+//
+// Rules (each in its own file rule_<name>.cpp):
+//   paper         Mohr-Coulomb + Weibull at a fixed P_f, split plane with beta from the params (default).
+//   stress_plane  as paper but beta = 0: the plane from the stress alone (the cascading case the paper's
+//                 shape term is meant to prevent).
+//   random_pf     as paper but P_f drawn once per grain, uniform in (0, 1), by init_grain: each grain's
+//                 critical stress then follows the Weibull distribution Eq. (3) exactly.
+//   never         no breakage.
+//
+// Adding a rule: write solver/breakage/rule_<name>.cpp defining `RuleRegistration register_<name>_rule()`
+// (its name, a one-line description and a factory) and add that function to the one list at the top of
+// breakage_rule.cpp. See the comment there for why the list is explicit.
+//
+// Lifecycle: call rule.init_grain(grain, rng) once when a grain comes into being (every initial grain and
+// every child of a split), then rule.decide(grain, stress, rng) each time its stress is evaluated.
+// Rules are immutable after construction (decide and init_grain are const), so one rule object can serve
+// all grains and threads; all randomness comes from the caller's Rng.
+#pragma once
+
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "solver/breakage/breakage_status.h"
+#include "solver/breakage/failure_criterion.h"
+#include "solver/breakage/grain_stress.h"
+#include "solver/breakage/split_plane.h"
+#include "solver/common/rng.h"
+#include "solver/common/types.h"
+#include "solver/geometry/mass_properties.h"
+#include "solver/geometry/polyhedron.h"
+
+namespace crush {
+
+struct BreakageParams {
+  StrengthParams strength;  // sigma_C, sigma_T, sigma_S, d0, m, P_f (Table I defaults, simulation units)
+  double beta = 1.0;        // split-plane exponent (paper: 1); >= 0
+};
+
+// What a rule needs to know about one grain. The measures are in the frame of the grain's polyhedron
+// (world or body); the stress passed to decide() must be in that same frame.
+struct GrainState {
+  GrainMeasures measures;           // d = measures.circumscribed_diameter; lambda from measures.extents
+  int generation = 0;               // splits since the original grain
+  std::optional<double> pf_sample;  // per-grain failure probability, drawn once by init_grain (random_pf)
+};
+
+// measure_grain(shape, density) plus the generation; pf_sample left empty.
+GrainState make_grain_state(const ConvexPolyhedron& shape, int generation, double density = 1.0);
+
+struct BreakDecision {
+  BreakageStatus status = BreakageStatus::kOk;  // not kOk: breaks is false and the status says why
+  bool breaks = false;
+  FailureMode mode = FailureMode::kNone;
+  FailureMode governing = FailureMode::kShear;  // mode closest to (or past) failure
+  Vec3 plane_normal = Vec3::UnitZ();            // unit n_p, valid when breaks
+  PlaneSource plane_source = PlaneSource::kBlended;
+  double sigma_eff = 0.0;
+  double sigma_critical = 0.0;
+  double ratio = 0.0;                           // sigma_eff / sigma_critical
+  double lambda = 0.0;                          // a / c of the grain (when a plane was computed)
+};
+
+class BreakageRule {
+ public:
+  virtual ~BreakageRule() = default;
+  virtual const char* name() const = 0;
+  // Once per grain, when it is created. Default: nothing. random_pf draws the grain's P_f here, so that
+  // a grain's strength is one sample kept for its life, not a fresh draw at every step (which would
+  // turn the Weibull strength into a per-step survival lottery).
+  virtual void init_grain(GrainState& grain, Rng& rng) const;
+  virtual BreakDecision decide(const GrainState& grain, const StressState& stress, Rng& rng) const = 0;
+};
+
+struct MadeRule {
+  BreakageStatus status = BreakageStatus::kOk;  // kUnknownRule, or the parameter status of the rule
+  std::unique_ptr<BreakageRule> rule;           // null unless status == kOk
+};
+
+inline constexpr const char* kDefaultBreakageRule = "paper";
+
+// The rule of that name with those parameters; kUnknownRule for a name not in breakage_rule_names(),
+// or the first invalid parameter (validate(StrengthParams), kInvalidBeta).
+MadeRule make_breakage_rule(const std::string& name, const BreakageParams& params = {});
+
+// All registered names, in list order.
+std::vector<std::string> breakage_rule_names();
+
+// The one-line description of a rule, or nullptr for an unknown name.
+const char* breakage_rule_description(const std::string& name);
+
+// --- For rule files -------------------------------------------------------------------------------
+using BreakageRuleFactory = MadeRule (*)(const BreakageParams& params);
+
+struct RuleRegistration {
+  const char* name;
+  const char* description;
+  BreakageRuleFactory factory;
+};
+
+}  // namespace crush

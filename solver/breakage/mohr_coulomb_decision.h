@@ -1,0 +1,15 @@
+// The decision shared by the Mohr-Coulomb rules (paper, stress_plane, random_pf): failure criterion at
+// the grain's circumscribed diameter, then the split plane when it fails.
+#pragma once
+
+#include "solver/breakage/breakage_rule.h"
+
+namespace crush {
+
+// evaluate_failure(stress.principal, grain diameter, strength); if a mode fails, split_plane_normal with
+// beta. breaks is true only when both succeed; mode names the failing mode even when the plane fails. Statuses are passed on: a bad stress (stress.status),
+// bad strength parameters, kInvalidDiameter, or a split-plane status (e.g. kInvalidShape).
+BreakDecision decide_mohr_coulomb(const GrainState& grain, const StressState& stress, const StrengthParams& strength,
+                                  double beta);
+
+}  // namespace crush

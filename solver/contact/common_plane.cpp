@@ -1,0 +1,301 @@
+// Common plane = the plane of maximum separation of two convex bodies (Cundall 1988). Its value is
+// the signed gap: for disjoint bodies the maximum separation equals the Euclidean distance (the
+// plane through the midpoint of the closest points, normal to them); for overlapping bodies it is
+// minus the penetration depth (the minimum translation distance), attained at a face of the Minkowski
+// difference M = B - A. So the search is GJK (distance, exact on polytopes) for separated pairs and
+// EPA (the closest face of M to the origin, with a lower/upper-bound certificate) for overlapping
+// ones. Everything runs in A's body frame (see cp_pair.h).
+#include "solver/contact/common_plane.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "solver/contact/contact_tolerances.h"
+#include "solver/contact/cp_epa.h"
+#include "solver/contact/cp_gjk.h"
+#include "solver/contact/cp_manifold.h"
+#include "solver/contact/cp_pair.h"
+#include "solver/contact/cp_sat.h"
+
+namespace crush {
+
+const char* to_string(CommonPlanePath p) {
+  switch (p) {
+    case CommonPlanePath::kNone: return "none";
+    case CommonPlanePath::kGjk: return "gjk";
+    case CommonPlanePath::kGjkEpa: return "gjk_epa";
+    case CommonPlanePath::kWarmEpa: return "warm_epa";
+    case CommonPlanePath::kWarmGjk: return "warm_gjk";
+    case CommonPlanePath::kFallbackSat: return "fallback_sat";
+    case CommonPlanePath::kFallbackDistance: return "fallback_distance";
+  }
+  return "unknown";
+}
+
+namespace {
+
+bool finite_pose(const Pose& p) {
+  return p.rotation.coeffs().allFinite() && p.translation.allFinite() && p.rotation.squaredNorm() > 0.0;
+}
+
+double max_radius2(const ConvexPolyhedron& p) {
+  double r2 = 0.0;
+  for (const Vec3& v : p.vertices()) r2 = std::max(r2, v.squaredNorm());
+  return r2;
+}
+
+void store_polytope(const cp::EpaPolytope& poly, CommonPlaneCache& c) {
+  int map[cp::kEpaMaxVertices];
+  int face_map[cp::kEpaMaxFaces];
+  for (int k = 0; k < poly.vertex_count; ++k) map[k] = -1;
+  int nv = 0, nf = 0;
+  for (int f = 0; f < poly.face_count; ++f) {
+    face_map[f] = -1;
+    if (!poly.face[static_cast<std::size_t>(f)].alive) continue;
+    face_map[f] = nf++;
+    for (int v : poly.face[static_cast<std::size_t>(f)].v)
+      if (map[v] < 0) map[v] = nv++;
+  }
+  if (nv > CommonPlaneCache::kMaxPolytopeVertices || nf > CommonPlaneCache::kMaxPolytopeFaces) {
+    c.feature_kind = 3;
+    c.polytope_vertices = 0;
+    c.polytope_faces = 0;
+    return;
+  }
+  for (int k = 0; k < poly.vertex_count; ++k) {
+    if (map[k] < 0) continue;
+    c.polytope_a[static_cast<std::size_t>(map[k])] = static_cast<std::int16_t>(poly.vert[static_cast<std::size_t>(k)].ia);
+    c.polytope_b[static_cast<std::size_t>(map[k])] = static_cast<std::int16_t>(poly.vert[static_cast<std::size_t>(k)].ib);
+  }
+  for (int f = 0; f < poly.face_count; ++f) {
+    if (face_map[f] < 0) continue;
+    const cp::EpaFace& F = poly.face[static_cast<std::size_t>(f)];
+    auto& out = c.polytope_face[static_cast<std::size_t>(face_map[f])];
+    std::uint8_t packed = 0;
+    for (int e = 0; e < 3; ++e) {
+      out[static_cast<std::size_t>(e)] = static_cast<std::uint8_t>(map[F.v[static_cast<std::size_t>(e)]]);
+      out[static_cast<std::size_t>(3 + e)] = static_cast<std::uint8_t>(face_map[F.adj[static_cast<std::size_t>(e)]]);
+      packed = static_cast<std::uint8_t>(packed | (F.adj_edge[static_cast<std::size_t>(e)] << (2 * e)));
+    }
+    out[6] = packed;
+  }
+  c.feature_kind = 2;
+  c.polytope_vertices = nv;
+  c.polytope_faces = nf;
+}
+
+bool load_polytope(const CommonPlaneCache& c, const ConvexPolyhedron& a, const ConvexPolyhedron& b,
+                   cp::EpaPolytope& poly) {
+  if (c.polytope_vertices < 4 || c.polytope_faces < 4) return false;
+  poly.vertex_count = c.polytope_vertices;
+  poly.face_count = c.polytope_faces;
+  poly.free_count = 0;
+  for (int k = 0; k < poly.vertex_count; ++k) {
+    cp::EpaVertex& m = poly.vert[static_cast<std::size_t>(k)];
+    m.ia = c.polytope_a[static_cast<std::size_t>(k)];
+    m.ib = c.polytope_b[static_cast<std::size_t>(k)];
+    // A cache from another pair (or a changed shape) must not index out of range.
+    if (m.ia < 0 || m.ia >= a.vertex_count() || m.ib < 0 || m.ib >= b.vertex_count()) return false;
+  }
+  for (int f = 0; f < poly.face_count; ++f) {
+    const auto& in = c.polytope_face[static_cast<std::size_t>(f)];
+    cp::EpaFace& F = poly.face[static_cast<std::size_t>(f)];
+    for (int e = 0; e < 3; ++e) {
+      F.v[static_cast<std::size_t>(e)] = in[static_cast<std::size_t>(e)];
+      F.adj[static_cast<std::size_t>(e)] = in[static_cast<std::size_t>(3 + e)];
+      F.adj_edge[static_cast<std::size_t>(e)] = static_cast<std::uint8_t>((in[6] >> (2 * e)) & 3);
+      if (F.v[static_cast<std::size_t>(e)] >= poly.vertex_count || F.adj[static_cast<std::size_t>(e)] >= poly.face_count)
+        return false;
+    }
+  }
+  return true;
+}
+
+}  // namespace
+
+ContactResult common_plane_contact(const ConvexPolyhedron& a, const Pose& pose_a, const ConvexPolyhedron& b,
+                                   const Pose& pose_b, const CommonPlaneOptions& options, CommonPlaneCache* cache) {
+  return common_plane_contact_with_stats(a, pose_a, b, pose_b, options, cache, nullptr);
+}
+
+ContactResult common_plane_contact_with_stats(const ConvexPolyhedron& a, const Pose& pose_a,
+                                              const ConvexPolyhedron& b, const Pose& pose_b,
+                                              const CommonPlaneOptions& options, CommonPlaneCache* cache,
+                                              CommonPlaneStats* stats) {
+  ContactResult res;
+  CommonPlaneStats st;
+  if (!finite_pose(pose_a) || !finite_pose(pose_b) || !std::isfinite(options.manifold_tolerance) ||
+      options.manifold_tolerance < 0.0) {
+    res.status = ContactStatus::kInvalidInput;
+    if (stats) *stats = st;
+    return res;
+  }
+  if (a.vertex_count() < 4 || b.vertex_count() < 4 || a.face_count() < 4 || b.face_count() < 4) {
+    res.status = ContactStatus::kDegenerate;
+    if (stats) *stats = st;
+    return res;
+  }
+  const Mat3 ra = pose_a.rotation.normalized().toRotationMatrix();
+  const Mat3 rb = pose_b.rotation.normalized().toRotationMatrix();
+  cp::Pair pair;
+  pair.a = &a;
+  pair.b = &b;
+  pair.r = ra.transpose() * rb;
+  pair.t = ra.transpose() * (pose_b.translation - pose_a.translation);   // the one far-origin cancellation
+  pair.scale = std::sqrt(std::max(max_radius2(a), max_radius2(b)));
+  if (!(pair.scale > 0.0) || !std::isfinite(pair.scale)) {
+    res.status = ContactStatus::kDegenerate;
+    if (stats) *stats = st;
+    return res;
+  }
+  const bool warm = cache != nullptr && cache->valid && options.warm_start;
+  if (warm) {
+    if (cache->feature_a >= 0 && cache->feature_a < a.vertex_count()) pair.hint_a = cache->feature_a;
+    if (cache->feature_b >= 0 && cache->feature_b < b.vertex_count()) pair.hint_b = cache->feature_b;
+  }
+  const int max_it = options.max_iterations > 0 ? options.max_iterations : 64;
+
+  Vec3 n = Vec3::UnitZ();   // A frame
+  double gap = 0.0;
+  bool done = false;
+  cp::EpaPolytope poly;
+  bool have_polytope = false;
+  bool polytope_unchanged = false;   // warm EPA certified without adding a vertex: the cache already holds it
+  cp::Simplex last_simplex;
+  bool separated = false;
+
+  // 1. Warm, overlapping: continue EPA from the cached polytope if it is still a convex inner polytope.
+  if (warm && cache->feature_kind == 2 && load_polytope(*cache, a, b, poly) && cp::epa_refresh(pair, poly)) {
+    const cp::EpaResult er = cp::epa_run(pair, poly, max_it);
+    st.epa_iterations = er.iterations;
+    if (er.outcome == cp::EpaOutcome::kConverged) {
+      n = -er.u;
+      gap = -er.depth;
+      done = true;
+      have_polytope = true;
+      polytope_unchanged = !er.expanded;
+      st.path = CommonPlanePath::kWarmEpa;
+    }
+  }
+  // 2. GJK (warm from the cached simplex when the pair was separated).
+  cp::GjkResult gr;
+  if (!done) {
+    cp::Simplex start;
+    if (warm && cache->feature_kind == 1) {
+      start.count = 0;
+      for (int k = 0; k < cache->simplex_count && k < 4; ++k) {
+        const int ia = cache->simplex_a[static_cast<std::size_t>(k)], ib = cache->simplex_b[static_cast<std::size_t>(k)];
+        if (ia < 0 || ia >= a.vertex_count() || ib < 0 || ib >= b.vertex_count()) {
+          start.count = 0;
+          break;
+        }
+        start.pts[start.count++] = {Vec3::Zero(), ia, ib};
+      }
+    }
+    const bool warm_gjk = start.count > 0;
+    gr = cp::gjk_distance(pair, start, max_it);
+    st.gjk_iterations = gr.iterations;
+    if (gr.outcome == cp::GjkOutcome::kSeparated) {
+      const double d = gr.v.norm();
+      n = gr.v / d;
+      gap = d;
+      done = true;
+      separated = true;
+      last_simplex = gr.simplex;
+      st.path = warm_gjk ? CommonPlanePath::kWarmGjk : CommonPlanePath::kGjk;
+    } else if (gr.outcome == cp::GjkOutcome::kOverlap || gr.outcome == cp::GjkOutcome::kTouching) {
+      if (cp::epa_init_from_simplex(pair, gr.simplex, poly)) {
+        const cp::EpaResult er = cp::epa_run(pair, poly, max_it);
+        st.epa_iterations = er.iterations;
+        if (er.outcome == cp::EpaOutcome::kConverged) {
+          n = -er.u;
+          gap = -er.depth;
+          done = true;
+          have_polytope = true;
+          st.path = CommonPlanePath::kGjkEpa;
+        }
+      }
+    }
+  }
+  // 3. Fallbacks: exact and slow.
+  if (!done) {
+    const cp::PlaneResult sat = cp::sat_exhaustive(pair);
+    if (sat.gap <= contact_tol::kTouching * pair.scale) {
+      n = sat.normal;
+      gap = sat.gap;
+      st.path = CommonPlanePath::kFallbackSat;
+    } else {
+      const cp::PlaneResult dist = cp::distance_exhaustive(pair);
+      n = dist.normal;
+      gap = dist.gap;
+      separated = true;
+      st.path = CommonPlanePath::kFallbackDistance;
+    }
+    done = true;
+  }
+
+  res.status = ContactStatus::kOk;
+  res.gap = gap;
+  res.normal = ra * n;
+  res.iterations = st.gjk_iterations + st.epa_iterations;
+  if (options.manifold) {
+    cp::FaceHint ha, hb;
+    if (cache != nullptr && cache->valid && options.warm_start) {
+      ha.vertex = cache->manifold_vertex_a;
+      hb.vertex = cache->manifold_vertex_b;
+      ha.count = std::min(cache->manifold_faces_a_count, cp::FaceHint::kMax);
+      hb.count = std::min(cache->manifold_faces_b_count, cp::FaceHint::kMax);
+      for (int k = 0; k < ha.count; ++k) ha.face[k] = cache->manifold_faces_a[static_cast<std::size_t>(k)];
+      for (int k = 0; k < hb.count; ++k) hb.face[k] = cache->manifold_faces_b[static_cast<std::size_t>(k)];
+    }
+    const cp::Manifold m = cp::build_manifold(pair, n, gap, options.manifold_tolerance * pair.scale,
+                                              cache != nullptr ? &ha : nullptr, cache != nullptr ? &hb : nullptr);
+    if (cache != nullptr) {
+      cache->manifold_vertex_a = ha.vertex;
+      cache->manifold_vertex_b = hb.vertex;
+      cache->manifold_faces_a_count = ha.count;
+      cache->manifold_faces_b_count = hb.count;
+      for (int k = 0; k < ha.count; ++k) cache->manifold_faces_a[static_cast<std::size_t>(k)] = static_cast<std::int16_t>(ha.face[k]);
+      for (int k = 0; k < hb.count; ++k) cache->manifold_faces_b[static_cast<std::size_t>(k)] = static_cast<std::int16_t>(hb.face[k]);
+    }
+    res.type = m.type;
+    for (int k = 0; k < m.count; ++k) res.add_point(ra * m.pts[k].x + pose_a.translation, m.pts[k].gap);
+  }
+  st.support_calls = pair.support_calls;
+
+  if (cache != nullptr) {
+    cache->valid = true;
+    cache->normal_in_a = n;
+    cache->feature_a = pair.hint_a;
+    cache->feature_b = pair.hint_b;
+    if (polytope_unchanged) {
+      // Same vertices and topology as stored: nothing to rewrite.
+    } else if (separated) {
+      cache->polytope_vertices = 0;
+      cache->polytope_faces = 0;
+      cache->feature_kind = 1;
+      // The fallback has no simplex: restart GJK from the two supports along the normal.
+      if (last_simplex.count == 0) {
+        last_simplex.count = 1;
+        last_simplex.pts[0] = pair.support(-n);
+      }
+      cache->simplex_count = last_simplex.count;
+      for (int k = 0; k < last_simplex.count; ++k) {
+        cache->simplex_a[static_cast<std::size_t>(k)] = last_simplex.pts[k].ia;
+        cache->simplex_b[static_cast<std::size_t>(k)] = last_simplex.pts[k].ib;
+      }
+    } else if (have_polytope) {
+      cache->simplex_count = 0;
+      store_polytope(poly, *cache);
+    } else {
+      cache->simplex_count = 0;
+      cache->polytope_vertices = 0;
+      cache->polytope_faces = 0;
+      cache->feature_kind = 3;
+    }
+  }
+  if (stats) *stats = st;
+  return res;
+}
+
+}  // namespace crush

@@ -1,0 +1,44 @@
+#include "solver/dynamics/body.h"
+
+namespace crush {
+
+Mat3 Body::inverse_inertia_world() const {
+  const Mat3 r = rotation();
+  return r * inertia.cwiseInverse().asDiagonal() * r.transpose();
+}
+
+Mat3 Body::inertia_world() const {
+  const Mat3 r = rotation();
+  return r * inertia.asDiagonal() * r.transpose();
+}
+
+double Body::kinetic_energy() const {
+  return 0.5 * mass * velocity.squaredNorm() + 0.5 * angular_velocity.dot(inertia_world() * angular_velocity);
+}
+
+bool make_body(const ConvexPolyhedron& shape_in_world, double density, Body& body) {
+  if (!(density > 0.0)) return false;
+  const MassProperties mp = compute_mass_properties(shape_in_world, density);
+  if (!(mp.volume > 0.0)) return false;
+  // Body frame: x_body = R^T (x_world - c) with R = principal axes (columns), a proper rotation.
+  Pose to_body;
+  const Mat3 r = mp.principal_axes;
+  to_body.rotation = Quat(r.transpose());
+  to_body.rotation.normalize();
+  to_body.translation = -(r.transpose() * mp.centroid);
+  auto shape = std::make_shared<ConvexPolyhedron>(shape_in_world.transformed(to_body));
+  body.shape = shape;
+  body.volume = mp.volume;
+  body.mass = mp.mass;
+  // Diagonal of the body-frame inertia (exact up to rounding: the frame is the principal one).
+  const Mat3 ib = r.transpose() * mp.inertia * r;
+  body.inertia = ib.diagonal();
+  body.radius = shape->max_distance_from(Vec3::Zero());
+  body.diameter = 2.0 * body.radius;
+  body.pose.rotation = Quat(r);
+  body.pose.rotation.normalize();
+  body.pose.translation = mp.centroid;
+  return true;
+}
+
+}  // namespace crush

@@ -1,0 +1,217 @@
+// The NSCD world: rigid polyhedral grains in a cylindrical container between two plates, advanced by
+// the Moreau-Jean theta-method at the velocity level, with contact impulses from a nonlinear
+// Gauss-Seidel over all contact points, each solved exactly (Signorini + Coulomb, no penalty, no
+// regularisation, no restitution).
+//
+// One step (t -> t + dt):
+//  1. free velocities: v_free = v + dt g, omega_free = omega - dt I^-1 (omega x I omega) (explicit gyroscopic);
+//     the force-controlled top plate: v_free = v + dt (g - F(t_theta) / m_plate).
+//  2. contacts at the start-of-step configuration: broad phase on margin-inflated boxes, the common
+//     plane for grain pairs, plane and cylinder contacts for the walls. Every contact point within the
+//     margin enters the problem, with its gap g.
+//  3. Signorini on the end-of-step gap: with the theta position update, the predicted gap is
+//     g + dt ((1 - theta) u_n^k + theta u_n^{k+1}); requiring it non-negative where it would close gives,
+//     per point, the velocity-level condition  u_n^{k+1} + e >= 0  _|_  r_n >= 0  with
+//     e = max(g + dt (1 - theta) u_n^k, 0) / (theta dt). A point whose gap does not close this step
+//     thus carries no impulse: "a contact enters the problem where its predicted gap closes". Existing
+//     overlap (e = 0 for g < 0) is held, not pushed out (no energy from penetration), unless
+//     overlap_recovery > 0 asks for a fraction of it back per step.
+//  4. Gauss-Seidel sweeps: per point, b = u(current velocities) + e e_N - W_cc r_c, r_c = exact local
+//     solution (solver/dynamics/local_coulomb.h), body velocities updated by the change. Stops when the
+//     relative impulse change of a sweep, sum |dr| / sum |r|, is below gs_tolerance (the stated global
+//     criterion), or at gs_max_iterations with status kNotConverged (never silently).
+//  5. positions: x += dt ((1 - theta) v^k + theta v^{k+1}); orientations by the exact exponential map of
+//     the same mix of angular velocities.
+#pragma once
+
+#include <cstdint>
+#include <map>
+#include <memory>
+#include <vector>
+
+#include "solver/common/types.h"
+#include "solver/contact/broad_phase.h"
+#include "solver/contact/common_plane.h"
+#include "solver/contact/contact_types.h"
+#include "solver/contact/wall_contact.h"
+#include "solver/dynamics/body.h"
+#include "solver/dynamics/friction_contact.h"
+#include "solver/dynamics/local_coulomb.h"
+
+namespace crush {
+
+// Walls are addressed by negative "body indices" in contacts.
+inline constexpr int kBottomPlate = -1;
+inline constexpr int kTopPlate = -2;
+inline constexpr int kCylinder = -3;
+inline bool is_wall(int index) { return index < 0; }
+
+enum class TopPlateMode : std::uint8_t {
+  kOff = 0,        // no top plate
+  kFixed,          // fixed at z
+  kDisplacement,   // displacement control: the target z*(t) = z0 - rate t; see WallParams::top_stiffness
+  kForce,          // dynamic along z with its own mass under gravity and the load F(t) = F0 + F_dot t (downward)
+};
+
+struct WallParams {
+  bool bottom_plate = true;
+  double bottom_z = 0.0;
+  bool cylinder = false;
+  double cylinder_radius = 1.0;
+  Vec3 cylinder_axis_point = Vec3::Zero();
+  TopPlateMode top_mode = TopPlateMode::kOff;
+  double top_z = 1.0;          // initial height
+  double top_rate = 0.0;       // kDisplacement: downward speed of the target (> 0 moves down)
+  // kDisplacement: the plate follows its target through the loading machine's stiffness k (N/m) with
+  // critical damping, F = k (z* - z) - c (v - v*), integrated implicitly. k <= 0 makes the plate purely
+  // kinematic (z = z*). Why a stiffness: the grains are rigid, so a kinematic plate pressing a jammed
+  // chain of grains against the bottom plate makes the contact problem infeasible (no finite impulse
+  // keeps both Signorini conditions): the force would be whatever the Gauss-Seidel iteration cap gives.
+  // A real load frame is compliant; with k the force ramps at k * rate once the grains are jammed.
+  double top_stiffness = 0.0;
+  double top_damping_ratio = 1.0;
+  double top_mass = 1.0;       // kForce and servo kDisplacement: plate mass
+  double top_force_rate = 0.0; // kForce: F_dot (downward force per unit time)
+  double top_force_offset = 0.0;
+  double friction_plate = 0.3;     // grain-plate friction (the paper: the particle friction)
+  double friction_cylinder = 0.0;  // the paper: 0
+};
+
+struct WorldParams {
+  double dt = 0.001;
+  // Moreau-Jean theta in [0.5, 1]. Default 1: with theta < 1 the position update carries (1 - theta) of
+  // the start-of-step velocity, so an impact penetrates by (1 - theta) dt |u_n| before the contact holds.
+  double theta = 1.0;
+  Vec3 gravity = Vec3(0.0, 0.0, -1.0);
+  double friction = 0.3;                 // grain-grain Coulomb coefficient
+  // A contact point enters the problem when its gap is below this fraction of the smaller body's
+  // diameter (it then carries impulse only if its predicted gap closes). Unit: fraction of d.
+  double contact_margin = 0.05;
+  double overlap_recovery = 0.0;         // fraction of an existing overlap removed per step (0 = hold)
+  double gs_tolerance = 1e-8;            // friction-contact residual relative to the impulses (see step())
+  int gs_max_iterations = 2000;
+  // Over-relaxation of each local update, r <- P_K(r_old + omega (r_exact - r_old)); 1 = plain Gauss-Seidel.
+  double gs_relaxation = 1.0;
+  bool brute_force_pairs = false;        // all pairs instead of a broad phase (for a handful of bodies)
+  bool warm_start = true;                // impulses of persistent contacts from the last step
+  int threads = 1;                       // OpenMP threads for contact detection (results identical)
+  CommonPlaneOptions narrow_phase{};
+};
+
+enum class StepStatus : std::uint8_t {
+  kOk = 0,
+  kNotConverged,     // Gauss-Seidel hit gs_max_iterations; the step was still taken
+  kNonFiniteState,   // NaN/inf in a velocity or position: the step was not taken
+  kContactFailed,    // the narrow phase returned a failure status for some pair (counted in stats)
+};
+const char* to_string(StepStatus s);
+
+struct StepStats {
+  StepStatus status = StepStatus::kOk;
+  int iterations = 0;          // Gauss-Seidel sweeps
+  double residual = 0.0;       // relative impulse change of the last sweep
+  int contacts = 0;            // contact points in the problem
+  int active_contacts = 0;     // points with a non-zero normal impulse
+  int candidate_pairs = 0;     // broad-phase pairs
+  int contact_failures = 0;    // narrow-phase failures (pairs skipped)
+  double top_force = 0.0;      // force of the grains on the top plate along -z (compression positive)
+  double bottom_force = 0.0;   // force of the grains on the bottom plate along -z
+};
+
+// One contact point of the last step, for observers (stress, coordination, force networks).
+struct Contact {
+  int a = 0, b = 0;            // body indices (a may be a wall: kBottomPlate, kTopPlate, kCylinder)
+  std::int64_t id_a = 0, id_b = 0;
+  Vec3 point = Vec3::Zero();   // world
+  Mat3 frame = Mat3::Identity();  // columns n (from a to b), t1, t2
+  double gap = 0.0;
+  double mu = 0.0;
+  Vec3 impulse = Vec3::Zero(); // local [N, T1, T2], on b (a receives the opposite)
+  Vec3 r_a = Vec3::Zero(), r_b = Vec3::Zero();  // lever arms from the centroids (zero for walls)
+  double bias = 0.0;           // e of the Signorini condition
+  LocalCoulombBlock block;
+  Vec3 impulse_world() const { return frame * impulse; }
+  Vec3 normal() const { return frame.col(0); }
+};
+
+class World {
+ public:
+  explicit World(const WorldParams& params = {}, const WallParams& walls = {});
+
+  // Adds a grain; returns its index. The id is assigned by the world.
+  int add_body(Body body);
+  // Removes body i (order of the others kept); its contacts' warm starts are dropped.
+  void remove_body(int index);
+  // Replaces body i by `first` (keeping index i) and appends `second`; new ids for both.
+  int replace_with_pair(int index, Body first, Body second);
+
+  StepStats step();
+
+  double time() const { return time_; }
+  std::int64_t step_count() const { return steps_; }
+  const std::vector<Body>& bodies() const { return bodies_; }
+  std::vector<Body>& mutable_bodies() { return bodies_; }
+  const std::vector<Contact>& contacts() const { return contacts_; }
+  const WorldParams& params() const { return params_; }
+  WorldParams& mutable_params() { return params_; }
+  const WallParams& walls() const { return walls_; }
+  WallParams& mutable_walls() { return walls_; }
+  // Puts the top plate at height z in the given mode (the scene does this when loading starts).
+  void set_top_plate(TopPlateMode mode, double z) {
+    walls_.top_mode = mode;
+    top_z_ = z;
+    top_target_z_ = z;
+    top_v_ = mode == TopPlateMode::kDisplacement ? -walls_.top_rate : 0.0;
+  }
+  double top_target_z() const { return top_target_z_; }
+  double top_z() const { return top_z_; }
+  double top_velocity() const { return top_v_; }
+  double kinetic_energy() const;
+  // The load on the top plate at time t (kForce mode), downward.
+  double top_load(double t) const { return walls_.top_force_offset + walls_.top_force_rate * t; }
+
+  // The friction-contact problem of the last step in the local form u = W r + q (for export to FCLIB
+  // and for cross-checks against Siconos). W is assembled from the contacts' body couplings.
+  FrictionContactProblem last_problem() const;
+
+  // Whole state for checkpoints: time, steps, plate, bodies (ids, poses, velocities), next id.
+  struct State {
+    double time = 0.0;
+    std::int64_t steps = 0;
+    double top_z = 0.0, top_v = 0.0, top_target_z = 0.0;
+    std::int64_t next_id = 0;
+  };
+  State state() const { return {time_, steps_, top_z_, top_v_, top_target_z_, next_id_}; }
+  void restore(const State& s, std::vector<Body> bodies);
+
+ private:
+  void detect_contacts(StepStats& stats);
+  void apply_impulse(const Contact& c, const Vec3& delta_local);
+  Vec3 relative_velocity_local(const Contact& c) const;
+  // Inverse of the top plate's (effective) mass in contact problems: 0 when kinematic or fixed.
+  double top_inverse_mass() const;
+
+  WorldParams params_;
+  WallParams walls_;
+  std::vector<Body> bodies_;
+  std::vector<Contact> contacts_;
+  double time_ = 0.0;
+  std::int64_t steps_ = 0;
+  std::int64_t next_id_ = 0;
+  double top_z_ = 1.0;
+  double top_v_ = 0.0;
+  double top_target_z_ = 1.0;
+  SweepAndPrune broad_phase_;
+  std::map<std::pair<std::int64_t, std::int64_t>, CommonPlaneCache> plane_cache_;
+  // Warm start: last step's impulses per pair, with the contact point in b's body frame.
+  struct Remembered {
+    Vec3 point_in_b;
+    Vec3 impulse_world;
+    bool used;
+  };
+  std::map<std::pair<std::int64_t, std::int64_t>, std::vector<Remembered>> remembered_;
+  // Scratch: per body velocities during the Gauss-Seidel, world inverse inertia.
+  std::vector<Mat3> inv_inertia_world_;
+};
+
+}  // namespace crush

@@ -1,0 +1,141 @@
+// A scene as plain data with defaults: what a scene file (TOML, read in app/io) describes. Everything is
+// in SI units (m, kg, s, N, Pa); the paper's Table I in SI is the default. The simulation units of the
+// paper (l_c = 0.025 m, rho_c = 2500 kg/m^3, a_c = 9.8 m/s^2) are not used inside: the solver is
+// unit-free and every tolerance in it is relative, so running in SI keeps outputs comparable with the
+// paper's figures (kN, cm, MPa) without conversions.
+//
+// A scene turns on only what it uses: walls, breakage, snapshots and VTK output are off unless enabled,
+// and a handful of bodies can use brute-force pairs instead of the broad phase.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "solver/common/types.h"
+
+namespace crush {
+
+enum class Placement : std::uint8_t {
+  kCentre = 0,   // one grain (or a column of grains) on the axis, resting orientation by deposition
+  kRandom,       // grains at uniform random positions and orientations in the cylinder, without overlap
+  kStack,        // grains stacked on the axis (verification: ten cubes)
+  kExplicit,     // positions given in the scene (verification scenes)
+};
+
+enum class GrainShape : std::uint8_t {
+  kRandomHull = 0,  // N vertices area-uniform on the ellipsoid (the paper)
+  kCube,            // a cube of edge 2 * size_m (verification scenes)
+  kBox,             // a box of half-extents half_axes * size_m
+};
+
+struct GrainSpec {
+  GrainShape shape = GrainShape::kRandomHull;
+  int vertices = 30;                         // points on the ellipsoid (the paper does not say; measured)
+  Vec3 half_axes = Vec3(1.0, 0.9, 0.85);     // ellipsoid half-axes as multiples of size_m
+  double size_m = 0.025;                     // generating radius r_p (m)
+  double size_spread = 0.0;                  // relative uniform spread of size_m per grain (0 = none)
+  double density = 2500.0;                   // kg/m^3
+  int count = 1;
+  Placement placement = Placement::kCentre;
+  std::vector<Vec3> positions;               // kExplicit / overrides (m)
+  Vec3 initial_velocity = Vec3::Zero();      // m/s, all grains
+  bool random_orientation = true;
+};
+
+struct ContainerSpec {
+  bool bottom_plate = true;
+  bool cylinder = true;
+  double cylinder_radius_m = 0.125;          // single grain 0.125, packed bed 0.175
+  double friction_cylinder = 0.0;            // the paper: 0
+  double friction_plate = -1.0;              // < 0: the particle friction
+  Vec3 gravity = Vec3(0.0, 0.0, -9.8);       // m/s^2 (tilted for the incline scenes)
+};
+
+enum class LoadingMode : std::uint8_t { kNone = 0, kDisplacement, kForce };
+
+struct LoadingSpec {
+  LoadingMode mode = LoadingMode::kNone;
+  double rate = 2.5e-4;          // kDisplacement: m/s downward; kForce: N/s (the paper: 1.2e3 N/s)
+  double plate_mass_kg = 1.0;    // the top plate's mass (force control, and the servo of displacement control)
+  // Displacement control: the loading machine's stiffness (N/m) between the prescribed displacement and
+  // the plate (World: WallParams::top_stiffness explains why rigid grains need it). <= 0: kinematic plate.
+  double machine_stiffness = 1e7;
+  double h0_m = -1.0;            // top plate start height; < 0: gap_m above the deposited grains' top
+  double gap_m = 0.002;          // start gap above the deposit when h0 is not fixed
+  double force_offset_N = 0.0;
+};
+
+struct TimeSpec {
+  double dt = 5e-5;              // s (Table I)
+  double theta = 1.0;            // Moreau-Jean theta in [0.5, 1] (see WorldParams::theta)
+  double max_time = 1e9;         // s of simulated time (after deposition), a safety stop
+  std::int64_t max_steps = -1;   // < 0: no limit
+};
+
+struct DepositionSpec {
+  bool enabled = true;
+  double max_time = 1.0;                   // s
+  double kinetic_energy_per_grain = 1e-9;  // J: settled when the mean KE per grain is below this
+  int settle_steps = 50;                   // consecutive steps below the threshold
+};
+
+struct BreakageSpec {
+  bool enabled = false;
+  std::string rule = "paper";
+  double sigma_C = 20e6;        // Pa (Table I)
+  double sigma_T = 10e6;        // Pa
+  double sigma_S = 10e6;        // Pa (physics.md: sigma_S = sigma_T)
+  double d0 = 0.05;             // m
+  double weibull_m = 3.0;
+  double pf = 0.6;
+  double beta = 1.0;
+  double min_volume_m3 = 0.0;   // splits that would leave a part smaller are refused (named)
+  int max_generation = -1;      // grains with more fractures are removed (packed bed: 10); < 0 none
+  bool rigid_velocity_inheritance = false;  // false: both parts keep v and omega (the paper)
+};
+
+struct StopSpec {
+  double h_m = -1.0;            // stop when the plate height falls to h (single grain)
+  double force_N = -1.0;        // stop when the top load reaches F (packed bed)
+  bool first_break = false;     // stop at the first fracture (strength runs)
+  double kinetic_energy_J = -1.0;  // stop when total KE falls below (deposit scenes), after min_time
+  double min_time = 0.0;
+};
+
+struct OutputSpec {
+  int timeseries_every = 100;          // steps between rows of timeseries.csv
+  std::vector<double> snapshot_h_m;    // plate heights for fragments_/contacts_ snapshots
+  std::vector<double> snapshot_force_N;
+  int vtk_every = 0;                   // steps between ParaView frames (0 = off)
+  int checkpoint_every = 0;            // steps between checkpoints (0 = off)
+  bool export_fclib = false;           // write the friction-contact problem of selected steps
+  std::vector<std::int64_t> export_fclib_steps;
+};
+
+struct SolverSpec {
+  double friction = 0.3;         // particle friction mu (single grain 0.3, packed bed 0.4)
+  double gs_tolerance = 1e-8;
+  int gs_max_iterations = 2000;
+  double contact_margin = 0.05;  // fraction of d
+  bool brute_force_pairs = false;
+  bool warm_start = true;
+  int threads = 1;
+  double overlap_recovery = 0.0;
+};
+
+struct Scene {
+  std::string name = "scene";
+  std::uint64_t seed = 1;
+  GrainSpec grain;
+  ContainerSpec container;
+  LoadingSpec loading;
+  TimeSpec time;
+  DepositionSpec deposition;
+  BreakageSpec breakage;
+  StopSpec stop;
+  OutputSpec output;
+  SolverSpec solver;
+};
+
+}  // namespace crush

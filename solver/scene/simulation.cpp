@@ -1,0 +1,477 @@
+#include "solver/scene/simulation.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <sstream>
+
+#include "solver/breakage/grain_split.h"
+#include "solver/breakage/grain_stress.h"
+#include "solver/geometry/random_grain.h"
+
+namespace crush {
+
+const char* to_string(Phase p) {
+  switch (p) {
+    case Phase::kDeposition: return "deposition";
+    case Phase::kLoading: return "loading";
+    case Phase::kDone: return "done";
+  }
+  return "unknown";
+}
+
+const char* to_string(RunStatus s) {
+  switch (s) {
+    case RunStatus::kRunning: return "running";
+    case RunStatus::kStopHeight: return "stop_height";
+    case RunStatus::kStopForce: return "stop_force";
+    case RunStatus::kStopFirstBreak: return "stop_first_break";
+    case RunStatus::kStopKineticEnergy: return "stop_kinetic_energy";
+    case RunStatus::kMaxTime: return "max_time";
+    case RunStatus::kMaxSteps: return "max_steps";
+    case RunStatus::kNonFiniteState: return "non_finite_state";
+    case RunStatus::kNoGrains: return "no_grains";
+  }
+  return "unknown";
+}
+
+const char* to_string(BuildStatus s) {
+  switch (s) {
+    case BuildStatus::kOk: return "ok";
+    case BuildStatus::kBadGrain: return "bad_grain";
+    case BuildStatus::kPlacementFailed: return "placement_failed";
+    case BuildStatus::kUnknownRule: return "unknown_rule";
+    case BuildStatus::kBadParameter: return "bad_parameter";
+  }
+  return "unknown";
+}
+
+namespace {
+
+ConvexPolyhedron make_box_shape(const Vec3& h) {
+  std::vector<Vec3> v = {{-h.x(), -h.y(), -h.z()}, {h.x(), -h.y(), -h.z()}, {h.x(), h.y(), -h.z()},
+                         {-h.x(), h.y(), -h.z()},  {-h.x(), -h.y(), h.z()}, {h.x(), -h.y(), h.z()},
+                         {h.x(), h.y(), h.z()},    {-h.x(), h.y(), h.z()}};
+  std::vector<std::vector<int>> f = {{0, 3, 2, 1}, {4, 5, 6, 7}, {0, 1, 5, 4}, {2, 3, 7, 6}, {1, 2, 6, 5}, {0, 4, 7, 3}};
+  ConvexPolyhedron p;
+  ConvexPolyhedron::from_faces(v, f, p);
+  return p;
+}
+
+double lowest_z(const ConvexPolyhedron& p, const Pose& pose) {
+  double z = std::numeric_limits<double>::infinity();
+  for (const Vec3& v : p.vertices()) z = std::min(z, pose.apply(v).z());
+  return z;
+}
+
+}  // namespace
+
+BuildStatus make_scene_grains(const Scene& scene, Rng& rng, std::vector<ConvexPolyhedron>& shapes, std::string& why) {
+  const GrainSpec& g = scene.grain;
+  shapes.clear();
+  for (int i = 0; i < g.count; ++i) {
+    double size = g.size_m;
+    if (g.size_spread > 0.0) size *= 1.0 + g.size_spread * (2.0 * rng.uniform() - 1.0);
+    switch (g.shape) {
+      case GrainShape::kRandomHull: {
+        const HullResult h = random_grain(rng, g.vertices, g.half_axes * size);
+        if (h.status != GeometryStatus::kOk) {
+          why = std::string("grain ") + std::to_string(i) + ": " + to_string(h.status);
+          return BuildStatus::kBadGrain;
+        }
+        shapes.push_back(h.polyhedron);
+        break;
+      }
+      case GrainShape::kCube: shapes.push_back(make_box_shape(Vec3::Constant(size))); break;
+      case GrainShape::kBox: shapes.push_back(make_box_shape(g.half_axes * size)); break;
+    }
+  }
+  return BuildStatus::kOk;
+}
+
+Simulation::Simulation(const Scene& scene, World world) : scene_(scene), world_(std::move(world)) {}
+
+BuildStatus Simulation::build(const Scene& scene, std::unique_ptr<Simulation>& out, std::string& why) {
+  if (scene.grain.count < 1) {
+    why = "grain.count must be at least 1";
+    return BuildStatus::kBadParameter;
+  }
+  WorldParams wp;
+  wp.dt = scene.time.dt;
+  wp.theta = scene.time.theta;
+  wp.gravity = scene.container.gravity;
+  wp.friction = scene.solver.friction;
+  wp.contact_margin = scene.solver.contact_margin;
+  wp.gs_tolerance = scene.solver.gs_tolerance;
+  wp.gs_max_iterations = scene.solver.gs_max_iterations;
+  wp.brute_force_pairs = scene.solver.brute_force_pairs;
+  wp.warm_start = scene.solver.warm_start;
+  wp.narrow_phase.warm_start = scene.solver.warm_start;
+  wp.threads = scene.solver.threads;
+  wp.overlap_recovery = scene.solver.overlap_recovery;
+  WallParams walls;
+  walls.bottom_plate = scene.container.bottom_plate;
+  walls.cylinder = scene.container.cylinder;
+  walls.cylinder_radius = scene.container.cylinder_radius_m;
+  walls.friction_cylinder = scene.container.friction_cylinder;
+  walls.friction_plate = scene.container.friction_plate >= 0.0 ? scene.container.friction_plate : scene.solver.friction;
+  walls.top_mode = TopPlateMode::kOff;
+  walls.top_rate = scene.loading.rate;
+  walls.top_mass = scene.loading.plate_mass_kg;
+  walls.top_stiffness = scene.loading.machine_stiffness;
+  walls.top_force_rate = scene.loading.mode == LoadingMode::kForce ? scene.loading.rate : 0.0;
+  World world(wp, walls);
+
+  // Grains: shapes from the scene seed, then placement and orientation from the same stream.
+  Rng rng(scene.seed);
+  std::vector<ConvexPolyhedron> shapes;
+  const BuildStatus gs = make_scene_grains(scene, rng, shapes, why);
+  if (gs != BuildStatus::kOk) return gs;
+
+  const double R = scene.container.cylinder ? scene.container.cylinder_radius_m : 1e300;
+  std::vector<std::pair<Vec3, double>> placed;  // centre, bounding radius
+  double stack_top = scene.container.bottom_plate ? 0.0 : 0.0;
+  for (std::size_t i = 0; i < shapes.size(); ++i) {
+    Pose orient;
+    if (scene.grain.random_orientation && scene.grain.shape == GrainShape::kRandomHull) orient.rotation = rng.rotation();
+    ConvexPolyhedron oriented = shapes[i].transformed(orient);
+    Body body;
+    if (!make_body(oriented, scene.grain.density, body)) {
+      why = "grain " + std::to_string(i) + " has no volume";
+      return BuildStatus::kBadGrain;
+    }
+    const double r = body.radius;
+    Vec3 centre = Vec3::Zero();
+    if (i < scene.grain.positions.size()) {
+      centre = scene.grain.positions[i];
+    } else {
+      switch (scene.grain.placement) {
+        case Placement::kCentre:
+        case Placement::kExplicit: {
+          // On the axis, lowest vertex a small drop above the bottom plate (or the grain below).
+          Pose p = body.pose;
+          p.translation = Vec3::Zero();
+          const double below = -lowest_z(*body.shape, Pose{p.rotation, Vec3::Zero()});
+          centre = Vec3(0, 0, stack_top + below + 0.02 * body.diameter);
+          break;
+        }
+        case Placement::kStack: {
+          Pose p{body.pose.rotation, Vec3::Zero()};
+          const double below = -lowest_z(*body.shape, p);
+          centre = Vec3(0, 0, stack_top + below);
+          break;
+        }
+        case Placement::kRandom: {
+          // Uniform in a column that grows as it fills; bounding spheres may not overlap.
+          bool ok = false;
+          double height = std::max(4.0 * r, placed.empty() ? 4.0 * r : placed.back().first.z() + 2.0 * r);
+          for (int attempt = 0; attempt < 20000 && !ok; ++attempt) {
+            if (attempt % 200 == 199) height += r;
+            const double rr = (R - r) * std::sqrt(rng.uniform());
+            const Vec3 dir = rng.unit_vector();
+            const double len = std::hypot(dir.x(), dir.y());
+            const double cx = len > 0 ? rr * dir.x() / len : 0.0, cy = len > 0 ? rr * dir.y() / len : 0.0;
+            centre = Vec3(cx, cy, r + rng.uniform() * height);
+            ok = true;
+            for (const auto& [c, cr] : placed)
+              if ((c - centre).squaredNorm() < (cr + r) * (cr + r)) {
+                ok = false;
+                break;
+              }
+          }
+          if (!ok || R - r <= 0.0) {
+            why = "could not place grain " + std::to_string(i) + " without overlap";
+            return BuildStatus::kPlacementFailed;
+          }
+          break;
+        }
+      }
+    }
+    body.pose.translation = centre;
+    body.velocity = scene.grain.initial_velocity;
+    Pose top_pose{body.pose.rotation, centre};
+    double top = -std::numeric_limits<double>::infinity();
+    for (const Vec3& v : body.shape->vertices()) top = std::max(top, top_pose.apply(v).z());
+    stack_top = std::max(stack_top, top);
+    placed.emplace_back(centre, r);
+    world.add_body(std::move(body));
+  }
+
+  std::unique_ptr<Simulation> sim(new Simulation(scene, std::move(world)));
+  if (scene.breakage.enabled) {
+    BreakageParams bp;
+    bp.strength.sigma_C = scene.breakage.sigma_C;
+    bp.strength.sigma_T = scene.breakage.sigma_T;
+    bp.strength.sigma_S = scene.breakage.sigma_S;
+    bp.strength.d0 = scene.breakage.d0;
+    bp.strength.m = scene.breakage.weibull_m;
+    bp.strength.pf = scene.breakage.pf;
+    bp.beta = scene.breakage.beta;
+    MadeRule made = make_breakage_rule(scene.breakage.rule, bp);
+    if (made.status != BreakageStatus::kOk) {
+      why = "breakage.rule \"" + scene.breakage.rule + "\": " + to_string(made.status);
+      return made.status == BreakageStatus::kUnknownRule ? BuildStatus::kUnknownRule : BuildStatus::kBadParameter;
+    }
+    sim->rule_ = std::move(made.rule);
+  }
+  // The breakage stream is separate from the geometry stream, so changing a rule never changes grains.
+  sim->breakage_rng_ = Rng(scene.seed ^ 0x9e3779b97f4a7c15ULL);
+  if (sim->rule_) {
+    for (const Body& b : sim->world_.bodies()) sim->grain_state(b);
+    sim->sync_pf_samples();
+  }
+  if (!scene.deposition.enabled) sim->start_loading();
+  out = std::move(sim);
+  return BuildStatus::kOk;
+}
+
+GrainState& Simulation::grain_state(const Body& b) {
+  auto it = grain_states_.find(b.id);
+  if (it != grain_states_.end()) return it->second;
+  GrainState gs = make_grain_state(*b.shape, b.generation, scene_.grain.density);
+  if (rule_) {
+    rule_->init_grain(gs, breakage_rng_);
+  }
+  return grain_states_.emplace(b.id, std::move(gs)).first->second;
+}
+
+void Simulation::sync_pf_samples() {
+  for (Body& b : world_.mutable_bodies()) {
+    const auto it = grain_states_.find(b.id);
+    if (it != grain_states_.end()) b.pf_sample = it->second.pf_sample;
+  }
+}
+
+int Simulation::generation_of(std::int64_t body_id) const {
+  const auto it = grain_states_.find(body_id);
+  return it == grain_states_.end() ? 0 : it->second.generation;
+}
+
+double Simulation::plate_displacement() const {
+  if (phase_ == Phase::kDeposition || world_.walls().top_mode == TopPlateMode::kOff) return 0.0;
+  return plate_start_height_ - world_.top_z();
+}
+
+double Simulation::plate_height() const {
+  if (world_.walls().top_mode == TopPlateMode::kOff) return std::numeric_limits<double>::quiet_NaN();
+  return world_.top_z() - world_.walls().bottom_z;
+}
+
+double Simulation::applied_load() const {
+  if (scene_.loading.mode != LoadingMode::kForce || phase_ == Phase::kDeposition) return 0.0;
+  return world_.top_load(world_.time());
+}
+
+void Simulation::start_loading() {
+  phase_ = Phase::kLoading;
+  load_start_time_ = world_.time();
+  if (scene_.loading.mode == LoadingMode::kNone) return;
+  double top = -std::numeric_limits<double>::infinity();
+  for (const Body& b : world_.bodies())
+    for (const Vec3& v : b.shape->vertices()) top = std::max(top, b.pose.apply(v).z());
+  const double z = scene_.loading.h0_m > 0.0 ? world_.walls().bottom_z + scene_.loading.h0_m : top + scene_.loading.gap_m;
+  plate_start_height_ = z;
+  WallParams& w = world_.mutable_walls();
+  if (scene_.loading.mode == LoadingMode::kForce) {
+    // F(t) = F_dot (t - t_start) + offset, downward.
+    w.top_force_rate = scene_.loading.rate;
+    w.top_force_offset = scene_.loading.force_offset_N - scene_.loading.rate * load_start_time_;
+    world_.set_top_plate(TopPlateMode::kForce, z);
+  } else {
+    w.top_rate = scene_.loading.rate;
+    world_.set_top_plate(TopPlateMode::kDisplacement, z);
+  }
+}
+
+SimulationStepInfo Simulation::step() {
+  SimulationStepInfo info;
+  if (is_stopped(status_)) return info;
+  info.stats = world_.step();
+  last_top_force_ = info.stats.top_force;
+  if (info.stats.status == StepStatus::kNonFiniteState) {
+    status_ = RunStatus::kNonFiniteState;
+    phase_ = Phase::kDone;
+    return info;
+  }
+  if (phase_ == Phase::kDeposition) {
+    const double ke = world_.kinetic_energy() / static_cast<double>(std::max<std::size_t>(1, world_.bodies().size()));
+    settled_steps_ = ke < scene_.deposition.kinetic_energy_per_grain ? settled_steps_ + 1 : 0;
+    if (settled_steps_ >= scene_.deposition.settle_steps || world_.time() >= scene_.deposition.max_time) {
+      start_loading();
+      info.entered_loading = true;
+    }
+  } else if (phase_ == Phase::kLoading) {
+    ++loading_steps_;
+    if (rule_) apply_breakage(info.stats, info);
+  }
+  check_stop();
+  return info;
+}
+
+int Simulation::apply_breakage(const StepStats& stats, SimulationStepInfo& info) {
+  (void)stats;
+  const double dt = world_.params().dt;
+  const int n = static_cast<int>(world_.bodies().size());
+  std::vector<std::vector<ContactImpulse>> loads(static_cast<std::size_t>(n));
+  for (const Contact& c : world_.contacts()) {
+    if (!(c.impulse.x() > 0.0)) continue;
+    const Vec3 p = c.impulse_world();
+    loads[static_cast<std::size_t>(c.b)].push_back({c.point, p});
+    if (!is_wall(c.a)) loads[static_cast<std::size_t>(c.a)].push_back({c.point, -p});
+  }
+  std::vector<int> to_remove;
+  int breaks = 0;
+  for (int i = 0; i < n; ++i) {
+    if (loads[static_cast<std::size_t>(i)].size() < 2) continue;  // one contact alone cannot be balanced
+    const Body parent = world_.bodies()[static_cast<std::size_t>(i)];
+    const StressState world_stress =
+        grain_stress_from_impulses(loads[static_cast<std::size_t>(i)], dt, parent.pose.translation, parent.volume);
+    if (world_stress.status != BreakageStatus::kOk) continue;
+    const Mat3 r = parent.rotation();
+    const StressState body_stress = stress_state_from_tensor(r.transpose() * world_stress.tensor * r);
+    GrainState& gs = grain_state(parent);
+    const std::uint64_t before = breakage_rng_.draws();
+    const BreakDecision d = rule_->decide(gs, body_stress, breakage_rng_);
+    breakage_draws_ += breakage_rng_.draws() - before;
+    if (!d.breaks) continue;
+
+    BreakEvent ev;
+    ev.time_s = world_.time();
+    ev.step = world_.step_count();
+    ev.parent_id = parent.id;
+    ev.generation = gs.generation;
+    ev.mode = d.mode;
+    ev.sigma_eff_Pa = d.sigma_eff;
+    ev.sigma_critical_Pa = d.sigma_critical;
+    ev.sigma_zz_Pa = world_stress.tensor(2, 2);
+    ev.diameter_m = parent.diameter;
+    ev.top_force_N = last_top_force_;
+    if (!first_break_) first_break_ = ev;
+
+    const ConvexPolyhedron world_shape = parent.shape->transformed(parent.pose);
+    const Vec3 normal_world = r * d.plane_normal;
+    const GrainSplit split = split_grain(world_shape, parent.velocity, parent.angular_velocity, gs.generation,
+                                         normal_world, scene_.breakage.min_volume_m3,
+                                         scene_.breakage.rigid_velocity_inheritance ? VelocityInheritance::kRigidConsistent
+                                                                                    : VelocityInheritance::kParent,
+                                         scene_.grain.density);
+    ev.split_status = split.split_status;
+    if (split.status != BreakageStatus::kOk) {
+      ++info.refused_splits;
+      breaks_.push_back(ev);
+      continue;
+    }
+    Body kids[2];
+    bool ok = true;
+    for (int k = 0; k < 2; ++k) {
+      const ChildGrain& ch = split.children[static_cast<std::size_t>(k)];
+      ok = ok && make_body(ch.shape, scene_.grain.density, kids[k]);
+      kids[k].velocity = ch.velocity;
+      kids[k].angular_velocity = ch.angular_velocity;
+      kids[k].generation = ch.generation;
+    }
+    if (!ok) {
+      ++info.refused_splits;
+      ev.split_status = SplitStatus::kDegenerateHull;
+      breaks_.push_back(ev);
+      continue;
+    }
+    ev.split_done = true;
+    ev.cut_area_m2 = split.cut_area;
+    fracture_area_ += split.cut_area;
+    breaks_.push_back(ev);
+    grain_states_.erase(parent.id);
+    const int second = world_.replace_with_pair(i, kids[0], kids[1]);
+    for (int idx : {i, second}) {
+      const Body& child = world_.bodies()[static_cast<std::size_t>(idx)];
+      const std::uint64_t b0 = breakage_rng_.draws();
+      grain_state(child);
+      breakage_draws_ += breakage_rng_.draws() - b0;
+      if (exceeds_generation_limit(child.generation, scene_.breakage.max_generation)) to_remove.push_back(idx);
+    }
+    ++breaks;
+  }
+  std::sort(to_remove.rbegin(), to_remove.rend());
+  for (int idx : to_remove) {
+    grain_states_.erase(world_.bodies()[static_cast<std::size_t>(idx)].id);
+    world_.remove_body(idx);
+  }
+  if (breaks > 0) sync_pf_samples();
+  info.breaks = breaks;
+  info.removed = static_cast<int>(to_remove.size());
+  return breaks;
+}
+
+void Simulation::check_stop() {
+  if (is_stopped(status_)) return;
+  if (world_.bodies().empty()) status_ = RunStatus::kNoGrains;
+  else if (phase_ == Phase::kLoading) {
+    const StopSpec& s = scene_.stop;
+    if (s.first_break && first_break_) status_ = RunStatus::kStopFirstBreak;
+    else if (s.h_m > 0.0 && world_.walls().top_mode != TopPlateMode::kOff && plate_height() <= s.h_m)
+      status_ = RunStatus::kStopHeight;
+    else if (s.force_N > 0.0 && applied_load() >= s.force_N) status_ = RunStatus::kStopForce;
+    else if (s.kinetic_energy_J > 0.0 && world_.time() - load_start_time_ >= s.min_time &&
+             world_.kinetic_energy() < s.kinetic_energy_J)
+      status_ = RunStatus::kStopKineticEnergy;
+    else if (world_.time() - load_start_time_ >= scene_.time.max_time) status_ = RunStatus::kMaxTime;
+  }
+  if (!is_stopped(status_) && scene_.time.max_steps >= 0 && world_.step_count() >= scene_.time.max_steps)
+    status_ = RunStatus::kMaxSteps;
+  if (is_stopped(status_)) phase_ = Phase::kDone;
+}
+
+Simulation::State Simulation::state() const {
+  State s;
+  s.phase = phase_;
+  s.status = status_;
+  s.fracture_area = fracture_area_;
+  s.load_start_time = load_start_time_;
+  s.plate_start_height = plate_start_height_;
+  s.last_top_force = last_top_force_;
+  s.loading_steps = loading_steps_;
+  s.settled_steps = settled_steps_;
+  s.rng_state_draws = breakage_rng_.draws();
+  return s;
+}
+
+void Simulation::restore(const State& s, const World::State& ws, std::vector<Body> bodies,
+                         std::vector<BreakEvent> events) {
+  phase_ = s.phase;
+  status_ = s.status;
+  fracture_area_ = s.fracture_area;
+  load_start_time_ = s.load_start_time;
+  plate_start_height_ = s.plate_start_height;
+  last_top_force_ = s.last_top_force;
+  loading_steps_ = s.loading_steps;
+  settled_steps_ = s.settled_steps;
+  breaks_ = std::move(events);
+  first_break_.reset();
+  for (const BreakEvent& e : breaks_) {
+    first_break_ = e;
+    break;
+  }
+  if (phase_ != Phase::kDeposition && scene_.loading.mode != LoadingMode::kNone) {
+    WallParams& w = world_.mutable_walls();
+    if (scene_.loading.mode == LoadingMode::kForce) {
+      w.top_force_rate = scene_.loading.rate;
+      w.top_force_offset = scene_.loading.force_offset_N - scene_.loading.rate * load_start_time_;
+      w.top_mode = TopPlateMode::kForce;
+    } else {
+      w.top_rate = scene_.loading.rate;
+      w.top_mode = TopPlateMode::kDisplacement;
+    }
+  }
+  world_.restore(ws, std::move(bodies));
+  // Grain states: rebuilt from the bodies; random_pf samples come from the bodies (kept in checkpoints).
+  grain_states_.clear();
+  breakage_rng_ = Rng(scene_.seed ^ 0x9e3779b97f4a7c15ULL);
+  breakage_rng_.skip(s.rng_state_draws);
+  for (const Body& b : world_.bodies()) {
+    GrainState gs = make_grain_state(*b.shape, b.generation, scene_.grain.density);
+    gs.pf_sample = b.pf_sample;
+    grain_states_.emplace(b.id, std::move(gs));
+  }
+}
+
+}  // namespace crush

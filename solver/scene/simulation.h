@@ -1,0 +1,144 @@
+// A run of a scene: builds the world (grains, walls), deposits the grains under gravity, then loads them
+// by the top plate, applies the breakage rule after every loading step, and says when a stop criterion
+// holds. No I/O: the command line reads the scene file and writes the outputs from what this exposes.
+#pragma once
+
+#include <cstdint>
+#include <map>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "solver/breakage/breakage_rule.h"
+#include "solver/common/rng.h"
+#include "solver/dynamics/world.h"
+#include "solver/geometry/plane_split.h"
+#include "solver/scene/scene.h"
+
+namespace crush {
+
+enum class Phase : std::uint8_t { kDeposition = 0, kLoading, kDone };
+const char* to_string(Phase p);
+
+enum class RunStatus : std::uint8_t {
+  kRunning = 0,
+  kStopHeight,         // plate reached stop.h_m
+  kStopForce,          // load reached stop.force_N
+  kStopFirstBreak,     // stop.first_break and a grain broke
+  kStopKineticEnergy,  // stop.kinetic_energy_J reached (deposit scenes)
+  kMaxTime,            // time.max_time reached
+  kMaxSteps,           // time.max_steps reached
+  kNonFiniteState,     // NaN/inf in the state: the run stops, the last good checkpoint stays
+  kNoGrains,           // every grain was removed
+};
+const char* to_string(RunStatus s);
+inline bool is_stopped(RunStatus s) { return s != RunStatus::kRunning; }
+
+enum class BuildStatus : std::uint8_t {
+  kOk = 0,
+  kBadGrain,         // the grain generator failed (named in the message)
+  kPlacementFailed,  // could not place the grains without overlap in the container
+  kUnknownRule,      // breakage.rule is not a registered rule
+  kBadParameter,     // a parameter out of its range (named in the message)
+};
+const char* to_string(BuildStatus s);
+
+struct BreakEvent {
+  double time_s = 0.0;
+  std::int64_t step = 0;
+  std::int64_t parent_id = 0;
+  int generation = 0;          // parent's generation
+  FailureMode mode = FailureMode::kNone;
+  double sigma_eff_Pa = 0.0;
+  double sigma_critical_Pa = 0.0;
+  double sigma_zz_Pa = 0.0;    // the grain's zz stress (compression negative, as Eq. (2) gives it)
+  double diameter_m = 0.0;     // circumscribed d of the parent
+  double top_force_N = 0.0;    // top-plate force in the step of the break
+  double cut_area_m2 = 0.0;
+  bool split_done = false;     // false: the split was refused (split_status says why)
+  SplitStatus split_status = SplitStatus::kOk;
+};
+
+struct SimulationStepInfo {
+  StepStats stats;
+  int breaks = 0;                // successful splits this step
+  int refused_splits = 0;
+  int removed = 0;               // grains removed by the generation cap this step
+  bool entered_loading = false;  // deposition ended in this step
+};
+
+class Simulation {
+ public:
+  // Builds from a scene; on failure returns the status and fills `why` with a one-line reason.
+  static BuildStatus build(const Scene& scene, std::unique_ptr<Simulation>& out, std::string& why);
+
+  SimulationStepInfo step();
+
+  const Scene& scene() const { return scene_; }
+  const World& world() const { return world_; }
+  World& mutable_world() { return world_; }
+  Phase phase() const { return phase_; }
+  RunStatus status() const { return status_; }
+  double fracture_area() const { return fracture_area_; }
+  const std::vector<BreakEvent>& breaks() const { return breaks_; }
+  const std::optional<BreakEvent>& first_break() const { return first_break_; }
+  double load_start_time() const { return load_start_time_; }
+  double plate_start_height() const { return plate_start_height_; }
+  // Plate displacement since loading began (m, positive downward) and its height above the bottom.
+  double plate_displacement() const;
+  double plate_height() const;
+  // The load on the top plate: the force of the grains on it (N), from the last step.
+  double top_force() const { return last_top_force_; }
+  // The applied load (force mode) at the current time.
+  double applied_load() const;
+  std::int64_t loading_steps() const { return loading_steps_; }
+  int generation_of(std::int64_t body_id) const;
+
+  // Checkpoint support: everything that is not in World::State and the bodies.
+  struct State {
+    Phase phase = Phase::kDeposition;
+    RunStatus status = RunStatus::kRunning;
+    double fracture_area = 0.0;
+    double load_start_time = 0.0;
+    double plate_start_height = 0.0;
+    double last_top_force = 0.0;
+    std::int64_t loading_steps = 0;
+    int settled_steps = 0;
+    std::uint64_t rng_state_draws = 0;
+  };
+  State state() const;
+  // The breakage RNG is reproduced by replaying draws: restore(..) re-seeds and skips `rng_state_draws`.
+  void restore(const State& s, const World::State& ws, std::vector<Body> bodies, std::vector<BreakEvent> events);
+
+ private:
+  Simulation(const Scene& scene, World world);
+  void start_loading();
+  int apply_breakage(const StepStats& stats, SimulationStepInfo& info);
+  void check_stop();
+  GrainState& grain_state(const Body& b);
+  // Copies per-grain P_f samples into the bodies (so checkpoints carry them).
+  void sync_pf_samples();
+
+  Scene scene_;
+  World world_;
+  Phase phase_ = Phase::kDeposition;
+  RunStatus status_ = RunStatus::kRunning;
+  std::unique_ptr<BreakageRule> rule_;
+  Rng breakage_rng_{0};
+  std::uint64_t breakage_draws_ = 0;
+  double fracture_area_ = 0.0;
+  std::vector<BreakEvent> breaks_;
+  std::optional<BreakEvent> first_break_;
+  double load_start_time_ = 0.0;
+  double plate_start_height_ = 0.0;
+  double last_top_force_ = 0.0;
+  std::int64_t loading_steps_ = 0;
+  int settled_steps_ = 0;
+  std::map<std::int64_t, GrainState> grain_states_;  // body frame measures, per body id
+};
+
+// Generates the grains of a scene (shapes in a local frame centred on the origin) with the scene's seed.
+BuildStatus make_scene_grains(const Scene& scene, Rng& rng, std::vector<ConvexPolyhedron>& shapes, std::string& why);
+
+}  // namespace crush

@@ -1,0 +1,217 @@
+// Checkpoints: write -> read gives the same bits, damaged files are refused with a named status, and
+// a simulation restored from a checkpoint continues exactly as the original (warm start off, see the
+// note in the last test).
+#include "app/io/checkpoint.h"
+
+#include <gtest/gtest.h>
+
+#include <cstring>
+#include <filesystem>
+
+#include "app/io/scene_file.h"
+
+namespace crush::io {
+namespace {
+
+namespace fs = std::filesystem;
+
+bool same(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
+bool same(const Vec3& a, const Vec3& b) { return same(a.x(), b.x()) && same(a.y(), b.y()) && same(a.z(), b.z()); }
+
+ConvexPolyhedron box(const Vec3& h) {
+  std::vector<Vec3> v = {{-h.x(), -h.y(), -h.z()}, {h.x(), -h.y(), -h.z()}, {h.x(), h.y(), -h.z()},
+                         {-h.x(), h.y(), -h.z()},  {-h.x(), -h.y(), h.z()}, {h.x(), -h.y(), h.z()},
+                         {h.x(), h.y(), h.z()},    {-h.x(), h.y(), h.z()}};
+  std::vector<std::vector<int>> f = {{0, 3, 2, 1}, {4, 5, 6, 7}, {0, 1, 5, 4}, {2, 3, 7, 6}, {1, 2, 6, 5}, {0, 4, 7, 3}};
+  ConvexPolyhedron p;
+  EXPECT_EQ(ConvexPolyhedron::from_faces(v, f, p), GeometryStatus::kOk);
+  return p;
+}
+
+Checkpoint sample() {
+  Checkpoint c;
+  c.scene_toml = scene_to_toml(Scene{});
+  c.sim.phase = Phase::kLoading;
+  c.sim.status = RunStatus::kRunning;
+  c.sim.fracture_area = 1.0 / 3.0;
+  c.sim.load_start_time = 0.1 + 0.2;
+  c.sim.plate_start_height = 0.05;
+  c.sim.last_top_force = -0.0;
+  c.sim.loading_steps = 12345;
+  c.sim.settled_steps = 17;
+  c.sim.rng_state_draws = 0xfedcba9876543210ULL;
+  c.world.time = 0.7;
+  c.world.steps = 777;
+  c.world.top_z = 0.049;
+  c.world.top_v = -2.5e-4;
+  c.world.top_target_z = 0.048;
+  c.world.next_id = 9;
+  for (int i = 0; i < 3; ++i) {
+    Body b;
+    b.id = 3 + i;
+    b.shape = std::make_shared<const ConvexPolyhedron>(box(Vec3(0.01, 0.02 + 1e-3 * i, 0.03)));
+    b.volume = 1.0 / (7.0 + i);
+    b.mass = 2.5 * b.volume;
+    b.inertia = Vec3(1e-7, 2e-7, std::nextafter(3e-7, 1.0));
+    b.diameter = 0.07;
+    b.radius = 0.035;
+    b.pose.rotation = Quat(0.5, 0.5, -0.5, 0.5);
+    b.pose.translation = Vec3(0.1 * i, -0.2, 1.0 / 9.0);
+    b.velocity = Vec3(1e-300, -1e-10, 3.0);
+    b.angular_velocity = Vec3(0.0, -0.0, 5.5);
+    b.generation = i;
+    if (i == 1) b.pf_sample = 0.123456789;
+    c.bodies.push_back(b);
+  }
+  BreakEvent e;
+  e.time_s = 0.6;
+  e.step = 600;
+  e.parent_id = 2;
+  e.generation = 0;
+  e.mode = FailureMode::kTension;
+  e.sigma_eff_Pa = 1.1e7;
+  e.sigma_critical_Pa = 1.0e7;
+  e.sigma_zz_Pa = -3e6;
+  e.diameter_m = 0.05;
+  e.top_force_N = 123.0;
+  e.cut_area_m2 = 4e-4;
+  e.split_done = true;
+  c.events = {e, e};
+  c.events[1].split_done = false;
+  c.events[1].split_status = SplitStatus::kPartBelowMinVolume;
+  c.runner.resume_phase = Phase::kLoading;
+  c.runner.timeseries_rows = 42;
+  c.runner.last_timeseries_step = 700;
+  c.runner.snapshot_h_done = {1, 0};
+  c.runner.snapshot_force_done = {0};
+  c.runner.vtk_frames = {{100, 0.1}, {200, 0.2}};
+  c.runner.counters = {777, 5000, 40, 3, 1e-9, 9000, 2, 1, 12.5};
+  return c;
+}
+
+TEST(Checkpoint, RoundTripIsBitExact) {
+  const Checkpoint a = sample();
+  const std::string bytes = encode_checkpoint(a);
+  Checkpoint b;
+  std::string why;
+  ASSERT_EQ(decode_checkpoint(bytes, b, why), CheckpointStatus::kOk) << why;
+  EXPECT_EQ(encode_checkpoint(b), bytes);  // every byte again
+  EXPECT_EQ(b.scene_toml, a.scene_toml);
+  EXPECT_EQ(b.sim.phase, a.sim.phase);
+  EXPECT_TRUE(same(b.sim.load_start_time, a.sim.load_start_time));
+  EXPECT_TRUE(same(b.sim.last_top_force, -0.0));
+  EXPECT_EQ(b.sim.rng_state_draws, a.sim.rng_state_draws);
+  EXPECT_EQ(b.world.steps, 777);
+  EXPECT_EQ(b.world.next_id, 9);
+  EXPECT_EQ(b.world.top_target_z, 0.048);
+  ASSERT_EQ(b.bodies.size(), 3u);
+  for (std::size_t i = 0; i < 3; ++i) {
+    const Body &x = a.bodies[i], &y = b.bodies[i];
+    EXPECT_EQ(y.id, x.id);
+    EXPECT_EQ(y.generation, x.generation);
+    EXPECT_TRUE(same(y.volume, x.volume));
+    EXPECT_TRUE(same(y.inertia, x.inertia));
+    EXPECT_TRUE(same(y.pose.translation, x.pose.translation));
+    EXPECT_TRUE(same(y.pose.rotation.w(), x.pose.rotation.w()));
+    EXPECT_TRUE(same(y.velocity, x.velocity));
+    EXPECT_TRUE(same(y.angular_velocity, x.angular_velocity));
+    EXPECT_EQ(y.pf_sample.has_value(), x.pf_sample.has_value());
+    EXPECT_EQ(y.shape->face_lists(), x.shape->face_lists());
+    for (int v = 0; v < x.shape->vertex_count(); ++v) EXPECT_TRUE(same(y.shape->vertex(v), x.shape->vertex(v)));
+    EXPECT_TRUE(b.planes_exact[i]);  // built by from_faces: the planes rebuild exactly
+  }
+  EXPECT_EQ(*b.bodies[1].pf_sample, 0.123456789);
+  ASSERT_EQ(b.events.size(), 2u);
+  EXPECT_EQ(b.events[0].mode, FailureMode::kTension);
+  EXPECT_FALSE(b.events[1].split_done);
+  EXPECT_EQ(b.events[1].split_status, SplitStatus::kPartBelowMinVolume);
+  EXPECT_EQ(b.runner.snapshot_h_done, a.runner.snapshot_h_done);
+  EXPECT_EQ(b.runner.vtk_frames.size(), 2u);
+  EXPECT_EQ(b.runner.counters.total_gs_iterations, 5000);
+  EXPECT_EQ(b.runner.timeseries_rows, 42);
+}
+
+TEST(Checkpoint, FileRoundTrip) {
+  const fs::path dir = fs::path(CRUSHBENCH_BINARY_DIR) / "io_test_tmp" / "checkpoint_file";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const std::string path = (dir / "checkpoint.bin").string();
+  ASSERT_EQ(write_checkpoint(path, sample()), CheckpointStatus::kOk);
+  Checkpoint b;
+  std::string why;
+  ASSERT_EQ(read_checkpoint(path, b, why), CheckpointStatus::kOk) << why;
+  EXPECT_EQ(encode_checkpoint(b), encode_checkpoint(sample()));
+  EXPECT_EQ(read_checkpoint((dir / "none.bin").string(), b, why), CheckpointStatus::kNotFound);
+}
+
+TEST(Checkpoint, DamagedFilesAreRefused) {
+  const std::string good = encode_checkpoint(sample());
+  Checkpoint out;
+  std::string why;
+  std::string bad = good;
+  bad[0] = 'X';
+  EXPECT_EQ(decode_checkpoint(bad, out, why), CheckpointStatus::kBadMagic);
+  bad = good;
+  bad[8] = 99;  // version
+  EXPECT_EQ(decode_checkpoint(bad, out, why), CheckpointStatus::kBadVersion);
+  bad = good;
+  std::swap(bad[12], bad[15]);  // endianness marker
+  EXPECT_EQ(decode_checkpoint(bad, out, why), CheckpointStatus::kForeignEndian);
+  bad = good;
+  bad[good.size() / 2] ^= 0x10;  // a flipped bit inside
+  EXPECT_EQ(decode_checkpoint(bad, out, why), CheckpointStatus::kChecksum);
+  EXPECT_NE(decode_checkpoint(good.substr(0, good.size() - 9), out, why), CheckpointStatus::kOk);
+  EXPECT_EQ(decode_checkpoint("", out, why), CheckpointStatus::kBadMagic);
+  EXPECT_EQ(decode_checkpoint(good.substr(0, 10), out, why), CheckpointStatus::kTruncated);
+}
+
+// Restoring a Simulation from a decoded checkpoint and stepping on gives the same bits as never
+// stopping. warm_start = false: World::restore clears the warm-start impulses and common-plane caches,
+// which a checkpoint cannot hold yet (reported to the lead); with them on the two runs differ.
+TEST(Checkpoint, RestoredSimulationContinuesBitIdentically) {
+  Scene s;
+  s.grain.shape = GrainShape::kCube;
+  s.grain.size_m = 0.01;
+  s.grain.count = 2;
+  s.grain.placement = Placement::kCentre;
+  s.container.cylinder = false;
+  s.deposition.enabled = false;
+  s.time.dt = 1e-4;
+  s.solver.brute_force_pairs = true;
+  s.solver.warm_start = false;
+  std::unique_ptr<Simulation> a, b;
+  std::string why;
+  ASSERT_EQ(Simulation::build(s, a, why), BuildStatus::kOk) << why;
+  for (int i = 0; i < 60; ++i) a->step();  // the cubes fall and land
+  Checkpoint ck;
+  ck.scene_toml = scene_to_toml(s);
+  ck.sim = a->state();
+  ck.world = a->world().state();
+  ck.bodies = a->world().bodies();
+  ck.events = a->breaks();
+  Checkpoint back;
+  ASSERT_EQ(decode_checkpoint(encode_checkpoint(ck), back, why), CheckpointStatus::kOk) << why;
+  Scene s2;
+  apply_scene_toml(s2, back.scene_toml, "checkpoint", "", false);
+  ASSERT_EQ(Simulation::build(s2, b, why), BuildStatus::kOk) << why;
+  // The shapes made by make_body carry rotated planes; the fresh build has the same objects.
+  for (std::size_t i = 0; i < back.bodies.size(); ++i)
+    if (!back.planes_exact[i]) back.bodies[i].shape = b->world().bodies()[i].shape;
+  b->restore(back.sim, back.world, back.bodies, back.events);
+  for (int i = 0; i < 60; ++i) {
+    a->step();
+    b->step();
+  }
+  ASSERT_EQ(a->world().bodies().size(), b->world().bodies().size());
+  for (std::size_t i = 0; i < a->world().bodies().size(); ++i) {
+    const Body &x = a->world().bodies()[i], &y = b->world().bodies()[i];
+    EXPECT_TRUE(same(x.pose.translation, y.pose.translation)) << i;
+    EXPECT_TRUE(same(x.velocity, y.velocity)) << i;
+    EXPECT_TRUE(same(x.angular_velocity, y.angular_velocity)) << i;
+  }
+  EXPECT_EQ(a->world().step_count(), b->world().step_count());
+  EXPECT_TRUE(same(a->world().time(), b->world().time()));
+}
+
+}  // namespace
+}  // namespace crush::io

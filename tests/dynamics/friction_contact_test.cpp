@@ -1,0 +1,223 @@
+#include "solver/dynamics/friction_contact.h"
+
+#include <cmath>
+#include <limits>
+
+#include <gtest/gtest.h>
+
+#include "solver/common/rng.h"
+
+namespace crush {
+namespace {
+
+// A small multibody problem: `bodies` rigid bodies (6 dof, random SPD mass), contacts between random
+// pairs or with the fixed ground, each contact a random orthonormal frame at a random lever arm.
+// W = H^T M^-1 H (block-sparse: contacts sharing a body couple; singular when contacts exceed dofs).
+FrictionContactProblem random_multibody(Rng& rng, int bodies, int contacts, double mu) {
+  const int nv = 6 * bodies;
+  Eigen::MatrixXd Minv = Eigen::MatrixXd::Zero(nv, nv);
+  for (int b = 0; b < bodies; ++b) {
+    const double mass = rng.uniform(0.5, 2.0);
+    const Mat3 R = rng.rotation().toRotationMatrix();
+    const Vec3 inertia(rng.uniform(0.1, 1.0), rng.uniform(0.1, 1.0), rng.uniform(0.1, 1.0));
+    Minv.block<3, 3>(6 * b, 6 * b) = Mat3::Identity() / mass;
+    Minv.block<3, 3>(6 * b + 3, 6 * b + 3) = R * inertia.cwiseInverse().asDiagonal() * R.transpose();
+  }
+  Eigen::MatrixXd H = Eigen::MatrixXd::Zero(nv, 3 * contacts);
+  for (int c = 0; c < contacts; ++c) {
+    const int a = static_cast<int>(rng.below(static_cast<std::uint64_t>(bodies)));
+    const int other = static_cast<int>(rng.below(static_cast<std::uint64_t>(bodies + 1))) - 1;   // -1: ground
+    const Mat3 frame = rng.rotation().toRotationMatrix();   // columns: n, t1, t2
+    auto add = [&](int body, double sign) {
+      const Vec3 arm = rng.unit_vector() * rng.uniform(0.2, 1.0);
+      for (int k = 0; k < 3; ++k) {
+        const Vec3 d = sign * frame.col(k);
+        H.block<3, 1>(6 * body, 3 * c + k) = d;
+        H.block<3, 1>(6 * body + 3, 3 * c + k) = arm.cross(d);
+      }
+    };
+    add(a, 1.0);
+    if (other >= 0 && other != a) add(other, -1.0);
+  }
+  FrictionContactProblem p;
+  p.contacts = contacts;
+  Eigen::MatrixXd W = H.transpose() * Minv * H;
+  W = 0.5 * (W + W.transpose()).eval();
+  p.W_blocks = to_block_sparse(W);
+  // q = H^T v_free: the free velocities of the bodies seen at the contacts (a q outside the range of H^T
+  // can make the problem infeasible). Downward drift (-z) plus a random part.
+  Eigen::VectorXd v_free(nv);
+  for (int i = 0; i < nv; ++i) v_free(i) = rng.uniform(-1.0, 1.0);
+  for (int b = 0; b < bodies; ++b) v_free(6 * b + 2) -= 1.0;
+  p.q = H.transpose() * v_free;
+  p.mu.assign(static_cast<std::size_t>(contacts), mu);
+  return p;
+}
+
+TEST(FrictionContact, ErrorMeasureIsZeroOnlyAtSolutions) {
+  // One contact, W = I, q = (-1, 0, 0): the solution is r = (1, 0, 0).
+  FrictionContactProblem p;
+  p.contacts = 1;
+  p.W_dense = Eigen::MatrixXd::Identity(3, 3);
+  p.q = Eigen::Vector3d(-1.0, 0.0, 0.0);
+  p.mu = {0.5};
+  ASSERT_EQ(validate(p), ProblemStatus::kOk);
+  EXPECT_EQ(fc3d_error(p, Eigen::Vector3d(1.0, 0.0, 0.0)), 0.0);
+  // r = 0: u = q, u_hat = (-1, 0, 0), r - P_K(r - u_hat) = -P_K((1, 0, 0)) = (-1, 0, 0): error 1 / |q| = 1.
+  EXPECT_DOUBLE_EQ(fc3d_error(p, Eigen::Vector3d::Zero()), 1.0);
+  // Normalisation by max(|q|, |r|, |u|): scaling q and r together leaves the error unchanged.
+  p.q *= 10.0;
+  EXPECT_DOUBLE_EQ(fc3d_error(p, Eigen::Vector3d::Zero()), 1.0);
+  // |r| dominates: r = (5, 0, 0), q = (-1, 0, 0), u = (4, 0, 0): x = r - u_hat = (1, 0, 0) is inside K,
+  // r - P_K(x) = (4, 0, 0), divided by |r| = 5.
+  p.q = Eigen::Vector3d(-1.0, 0.0, 0.0);
+  EXPECT_DOUBLE_EQ(fc3d_error(p, Eigen::Vector3d(5.0, 0.0, 0.0)), 0.8);
+  // Everything zero: no division (absolute error 0).
+  p.q.setZero();
+  EXPECT_EQ(fc3d_error(p, Eigen::Vector3d::Zero()), 0.0);
+}
+
+TEST(FrictionContact, DenseAndBlockSparseAgree) {
+  Rng rng(3);
+  FrictionContactProblem p = random_multibody(rng, 4, 12, 0.5);
+  const Eigen::MatrixXd W = to_dense(p.W_blocks);
+  EXPECT_EQ(to_dense(to_block_sparse(W)), W);
+  FrictionContactProblem pd = p;
+  pd.W_blocks = BlockSparseMatrix3{};
+  pd.W_dense = W;
+  const Eigen::VectorXd r = Eigen::VectorXd::Constant(36, 0.1);
+  Eigen::VectorXd u1, u2;
+  compute_velocity(p, r, u1);
+  compute_velocity(pd, r, u2);
+  EXPECT_LT((u1 - u2).norm(), 1e-14 * u1.norm());
+  EXPECT_NEAR(fc3d_error(p, r), fc3d_error(pd, r), 1e-15);
+}
+
+TEST(FrictionContact, GaussSeidelReachesToleranceOnMultibodyProblems) {
+  Rng rng(11);
+  for (int trial = 0; trial < 20; ++trial) {
+    FrictionContactProblem p = random_multibody(rng, 6, 20, rng.uniform(0.1, 1.0));
+    GaussSeidelOptions opt;
+    opt.tolerance = 1e-10;
+    opt.max_sweeps = 20000;
+    Eigen::VectorXd r, u;
+    const GaussSeidelResult res = solve_gauss_seidel(p, opt, r, u);
+    ASSERT_EQ(res.status, GaussSeidelStatus::kConverged) << trial << " error " << res.error;
+    EXPECT_LE(res.error, 1e-10);
+    // The reported error is the exact one of the returned r.
+    EXPECT_DOUBLE_EQ(fc3d_error(p, r), res.error);
+    Eigen::VectorXd u_check;
+    compute_velocity(p, r, u_check);
+    EXPECT_EQ(u, u_check);
+    // Every contact satisfies the law: r in K.
+    for (int c = 0; c < p.contacts; ++c) {
+      EXPECT_LE(std::hypot(r(3 * c + 1), r(3 * c + 2)), p.mu[0] * r(3 * c) * (1 + 1e-12) + 1e-300);
+    }
+  }
+}
+
+TEST(FrictionContact, WarmStartFromSolutionConvergesImmediately) {
+  Rng rng(21);
+  FrictionContactProblem p = random_multibody(rng, 5, 15, 0.4);
+  GaussSeidelOptions opt;
+  opt.tolerance = 1e-10;
+  Eigen::VectorXd r, u;
+  const GaussSeidelResult first = solve_gauss_seidel(p, opt, r, u);
+  ASSERT_EQ(first.status, GaussSeidelStatus::kConverged);
+  ASSERT_GT(first.sweeps, 1);
+  opt.warm_start = true;
+  const GaussSeidelResult second = solve_gauss_seidel(p, opt, r, u);
+  EXPECT_EQ(second.status, GaussSeidelStatus::kConverged);
+  EXPECT_EQ(second.sweeps, 0);
+}
+
+TEST(FrictionContact, MaxSweepsIsNamedAndErrorIsHonest) {
+  Rng rng(31);
+  FrictionContactProblem p = random_multibody(rng, 6, 30, 0.8);
+  GaussSeidelOptions opt;
+  opt.tolerance = 1e-14;
+  opt.max_sweeps = 3;
+  Eigen::VectorXd r, u;
+  const GaussSeidelResult res = solve_gauss_seidel(p, opt, r, u);
+  EXPECT_EQ(res.status, GaussSeidelStatus::kMaxSweeps);
+  EXPECT_EQ(res.sweeps, 3);
+  EXPECT_GT(res.error, 1e-14);
+  EXPECT_DOUBLE_EQ(fc3d_error(p, r), res.error);
+}
+
+TEST(FrictionContact, OverRelaxationAlsoConverges) {
+  Rng rng(41);
+  FrictionContactProblem p = random_multibody(rng, 6, 20, 0.5);
+  GaussSeidelOptions opt;
+  opt.tolerance = 1e-10;
+  opt.relaxation = 1.3;
+  Eigen::VectorXd r, u;
+  const GaussSeidelResult res = solve_gauss_seidel(p, opt, r, u);
+  EXPECT_EQ(res.status, GaussSeidelStatus::kConverged);
+  EXPECT_LE(fc3d_error(p, r), 1e-10);
+}
+
+TEST(FrictionContact, FrictionlessAndSeparatingProblems) {
+  Rng rng(51);
+  FrictionContactProblem p = random_multibody(rng, 4, 10, 0.0);
+  GaussSeidelOptions opt;
+  opt.tolerance = 1e-10;
+  Eigen::VectorXd r, u;
+  EXPECT_EQ(solve_gauss_seidel(p, opt, r, u).status, GaussSeidelStatus::kConverged);
+  for (int c = 0; c < p.contacts; ++c) {
+    EXPECT_EQ(r(3 * c + 1), 0.0);
+    EXPECT_EQ(r(3 * c + 2), 0.0);
+  }
+  // All contacts separating: r = 0 after one sweep.
+  for (int c = 0; c < p.contacts; ++c) p.q(3 * c) = 1.0;
+  const GaussSeidelResult res = solve_gauss_seidel(p, opt, r, u);
+  EXPECT_EQ(res.status, GaussSeidelStatus::kConverged);
+  EXPECT_EQ(r, Eigen::VectorXd::Zero(30));
+}
+
+TEST(FrictionContact, InvalidInputIsNamed) {
+  Rng rng(61);
+  GaussSeidelOptions opt;
+  Eigen::VectorXd r, u;
+  FrictionContactProblem p = random_multibody(rng, 3, 5, 0.3);
+  FrictionContactProblem bad = p;
+  bad.q.resize(4);
+  EXPECT_EQ(validate(bad), ProblemStatus::kBadSize);
+  EXPECT_EQ(solve_gauss_seidel(bad, opt, r, u).status, GaussSeidelStatus::kInvalidInput);
+  bad = p;
+  bad.mu[2] = -1.0;
+  EXPECT_EQ(validate(bad), ProblemStatus::kNonFinite);
+  bad = p;
+  bad.q(0) = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_EQ(validate(bad), ProblemStatus::kNonFinite);
+  bad = p;
+  bad.W_blocks = BlockSparseMatrix3{};
+  EXPECT_EQ(validate(bad), ProblemStatus::kMissingMatrix);
+  bad = p;
+  bad.W_blocks.col[0] = 99;
+  EXPECT_EQ(validate(bad), ProblemStatus::kBadSize);
+  // A diagonal block that is not positive definite.
+  bad = p;
+  for (int k = bad.W_blocks.row_start[1]; k < bad.W_blocks.row_start[2]; ++k) {
+    if (bad.W_blocks.col[static_cast<std::size_t>(k)] == 1) bad.W_blocks.blocks[static_cast<std::size_t>(k)] = -Mat3::Identity();
+  }
+  const GaussSeidelResult res = solve_gauss_seidel(bad, opt, r, u);
+  EXPECT_EQ(res.status, GaussSeidelStatus::kInvalidInput);
+  EXPECT_EQ(res.bad_block, 1);
+  EXPECT_STREQ(to_string(GaussSeidelStatus::kMaxSweeps), "max_sweeps");
+}
+
+TEST(FrictionContact, DeterministicBits) {
+  Rng a(71), b(71);
+  FrictionContactProblem pa = random_multibody(a, 5, 15, 0.6);
+  FrictionContactProblem pb = random_multibody(b, 5, 15, 0.6);
+  GaussSeidelOptions opt;
+  Eigen::VectorXd ra, ua, rb, ub;
+  const GaussSeidelResult x = solve_gauss_seidel(pa, opt, ra, ua);
+  const GaussSeidelResult y = solve_gauss_seidel(pb, opt, rb, ub);
+  EXPECT_EQ(x.sweeps, y.sweeps);
+  EXPECT_EQ(ra, rb);
+}
+
+}  // namespace
+}  // namespace crush

@@ -1,0 +1,171 @@
+#include "reference/fclib_io.h"
+
+#include <cstdio>
+#include <fstream>
+#include <string>
+
+#include <gtest/gtest.h>
+
+#include "solver/common/rng.h"
+#include "solver/dynamics/friction_contact.h"
+
+namespace crush {
+namespace {
+
+const std::string kFclibDir = CRUSHBENCH_SOURCE_DIR "/../shared/fclib/";
+const std::string kCapsules = kFclibDir + "Capsules-i125-1213.hdf5";
+const std::string kPerioBox = kFclibDir + "LMGC_100_PR_PerioBox-i00361-60-03000.hdf5";
+const std::string kBoxStacks = kFclibDir + "Box_Stacks-i0122-82-5.hdf5";
+
+bool present(const std::string& path) {
+  std::ifstream f(path);
+  return f.good();
+}
+
+#define REQUIRE_FILE(path)                                                                        \
+  if (!present(path)) GTEST_SKIP() << "FCLIB file " << (path) << " absent (shared data not beside the checkout)"
+
+std::string temp_path(const std::string& name) {
+  return std::string(CRUSHBENCH_BINARY_DIR) + "/fclib_io_test_" + name + ".hdf5";
+}
+
+TEST(FclibIo, MissingFileIsNamed) {
+  FclibForm form{};
+  EXPECT_EQ(probe_fclib("/nonexistent/none.hdf5", form), FclibStatus::kFileMissing);
+  const FclibFile f = read_fclib("/nonexistent/none.hdf5");
+  EXPECT_EQ(f.status, FclibStatus::kFileMissing);
+  FrictionContactProblem p;
+  EXPECT_EQ(read_fclib_local("/nonexistent/none.hdf5", p), FclibStatus::kFileMissing);
+}
+
+TEST(FclibIo, NonHdf5FileIsNamed) {
+  const std::string path = temp_path("not_hdf5");
+  {
+    std::ofstream out(path);
+    out << "this is not an HDF5 file\n";
+  }
+  EXPECT_EQ(read_fclib(path).status, FclibStatus::kNotHdf5);
+  Eigen::VectorXd r;
+  EXPECT_EQ(read_fclib_solution_reactions(path, r), FclibStatus::kNotHdf5);
+  std::remove(path.c_str());
+}
+
+TEST(FclibIo, ReadsCapsulesLocal) {
+  REQUIRE_FILE(kCapsules);
+  const FclibFile f = read_fclib(kCapsules);
+  ASSERT_EQ(f.status, FclibStatus::kOk) << to_string(f.status);
+  EXPECT_EQ(f.form, FclibForm::kLocal);
+  EXPECT_EQ(f.problem.contacts, 286);
+  EXPECT_EQ(validate(f.problem), ProblemStatus::kOk);
+  // This W is not symmetric: diagonal blocks differ from their transpose by up to 0.0094 against
+  // |W|_max = 7.07 (measured; 1% of the entry concerned). The pattern is symmetric. Keep that as a fact,
+  // since the local solver must accept it (tol::kLocalBlockAsymmetry).
+  const Eigen::MatrixXd W = to_dense(f.problem.W_blocks);
+  const double asym = (W - W.transpose()).cwiseAbs().maxCoeff() / W.cwiseAbs().maxCoeff();
+  EXPECT_GT(asym, 1e-4);
+  EXPECT_LT(asym, 1e-2);
+}
+
+TEST(FclibIo, ReadsPerioBoxLocal) {
+  REQUIRE_FILE(kPerioBox);
+  const FclibFile f = read_fclib(kPerioBox);
+  ASSERT_EQ(f.status, FclibStatus::kOk) << to_string(f.status);
+  EXPECT_EQ(f.form, FclibForm::kLocal);
+  EXPECT_EQ(f.problem.contacts, 60);
+  EXPECT_EQ(validate(f.problem), ProblemStatus::kOk);
+}
+
+TEST(FclibIo, ReadsBoxStacksGlobalAndConverts) {
+  REQUIRE_FILE(kBoxStacks);
+  const FclibFile f = read_fclib(kBoxStacks);
+  ASSERT_EQ(f.status, FclibStatus::kOk) << to_string(f.status);
+  EXPECT_EQ(f.form, FclibForm::kGlobal);
+  ASSERT_GT(f.problem.contacts, 0);
+  EXPECT_EQ(validate(f.problem), ProblemStatus::kOk);
+  EXPECT_EQ(f.global.H.cols(), 3 * f.problem.contacts);
+  // W = H^T M^-1 H against a dense check; q = H^T M^-1 f + w.
+  const Eigen::MatrixXd M = Eigen::MatrixXd(f.global.M);
+  const Eigen::MatrixXd H = Eigen::MatrixXd(f.global.H);
+  const Eigen::MatrixXd W = H.transpose() * M.llt().solve(H);
+  const Eigen::MatrixXd Wb = to_dense(f.problem.W_blocks);
+  EXPECT_LT((W - Wb).norm(), 1e-10 * W.norm());
+  const Eigen::VectorXd q = H.transpose() * M.llt().solve(f.global.f) + f.global.w;
+  EXPECT_LT((q - f.problem.q).norm(), 1e-10 * (q.norm() + 1.0));
+}
+
+// The stored /solution of Capsules is r = 0 (see shared/fclib/README.md): reading it must work, and it is
+// not a solution of the problem (its error is large), which is why tests compare error measures instead.
+TEST(FclibIo, ReadsStoredSolutionWithoutExiting) {
+  REQUIRE_FILE(kCapsules);
+  Eigen::VectorXd r;
+  const FclibStatus s = read_fclib_solution_reactions(kCapsules, r);
+  if (s == FclibStatus::kNoSolution) GTEST_SKIP() << "no /solution/r in the file";
+  ASSERT_EQ(s, FclibStatus::kOk);
+  EXPECT_EQ(r.size(), 3 * 286);
+}
+
+TEST(FclibIo, WrittenFileWithoutSolutionReportsNoSolution) {
+  Rng rng(1);
+  FrictionContactProblem p;
+  p.contacts = 2;
+  p.W_dense = Eigen::MatrixXd::Identity(6, 6);
+  p.q = Eigen::VectorXd::Constant(6, -1.0);
+  p.mu = {0.3, 0.4};
+  const std::string path = temp_path("nosolution");
+  ASSERT_EQ(write_fclib_local(p, path), FclibStatus::kOk);
+  Eigen::VectorXd r;
+  EXPECT_EQ(read_fclib_solution_reactions(path, r), FclibStatus::kNoSolution);
+  std::remove(path.c_str());
+}
+
+// Write, read back, identical: every block entry, q and mu bit for bit, and the block structure.
+TEST(FclibIo, WriteReadRoundTripIsIdentical) {
+  Rng rng(2024);
+  const int m = 17;
+  FrictionContactProblem p;
+  p.contacts = m;
+  p.W_blocks.block_rows = m;
+  p.W_blocks.row_start.push_back(0);
+  for (int i = 0; i < m; ++i) {
+    for (int j = 0; j < m; ++j) {
+      if (i == j || rng.uniform() < 0.2) {
+        Mat3 blk;
+        for (int k = 0; k < 9; ++k) blk.data()[k] = rng.uniform(-1.0, 1.0);
+        if (i == j) blk = blk * blk.transpose() + Mat3::Identity();
+        p.W_blocks.col.push_back(j);
+        p.W_blocks.blocks.push_back(blk);
+      }
+    }
+    p.W_blocks.row_start.push_back(static_cast<int>(p.W_blocks.blocks.size()));
+  }
+  p.q.resize(3 * m);
+  for (int k = 0; k < 3 * m; ++k) p.q(k) = rng.uniform(-1.0, 1.0);
+  for (int c = 0; c < m; ++c) p.mu.push_back(rng.uniform(0.0, 1.0));
+  const std::string path = temp_path("roundtrip");
+  ASSERT_EQ(write_fclib_local(p, path, "round trip", "crushbench test"), FclibStatus::kOk);
+  // Writing twice to the same path replaces the file.
+  ASSERT_EQ(write_fclib_local(p, path, "round trip", "crushbench test"), FclibStatus::kOk);
+  const FclibFile back = read_fclib(path);
+  ASSERT_EQ(back.status, FclibStatus::kOk);
+  EXPECT_EQ(back.form, FclibForm::kLocal);
+  EXPECT_EQ(back.title, "round trip");
+  EXPECT_EQ(back.description, "crushbench test");
+  ASSERT_EQ(back.problem.contacts, m);
+  EXPECT_EQ(back.problem.q, p.q);
+  EXPECT_EQ(back.problem.mu, p.mu);
+  EXPECT_EQ(back.problem.W_blocks.row_start, p.W_blocks.row_start);
+  EXPECT_EQ(back.problem.W_blocks.col, p.W_blocks.col);
+  ASSERT_EQ(back.problem.W_blocks.blocks.size(), p.W_blocks.blocks.size());
+  for (std::size_t k = 0; k < p.W_blocks.blocks.size(); ++k) EXPECT_EQ(back.problem.W_blocks.blocks[k], p.W_blocks.blocks[k]);
+  std::remove(path.c_str());
+}
+
+TEST(FclibIo, WriteRejectsInvalidProblem) {
+  FrictionContactProblem p;
+  p.contacts = 2;
+  p.q = Eigen::VectorXd::Zero(5);
+  EXPECT_EQ(write_fclib_local(p, temp_path("invalid")), FclibStatus::kWriteFailed);
+}
+
+}  // namespace
+}  // namespace crush
