@@ -96,7 +96,8 @@ if(CRUSHBENCH_APP)
   file(GLOB CRUSH_APP_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/app/*.cpp)
   add_executable(crushbench ${CRUSH_APP_SOURCES})
   target_compile_options(crushbench PRIVATE ${CRUSHBENCH_WARNINGS})
-  target_compile_definitions(crushbench PRIVATE CRUSHBENCH_VERSION="${PROJECT_VERSION}")
+  target_compile_definitions(crushbench PRIVATE CRUSHBENCH_VERSION="${PROJECT_VERSION}"
+    CRUSHBENCH_DATA_DIR="${CMAKE_SOURCE_DIR}/data" CRUSHBENCH_PYTHON_EXE="${CRUSHBENCH_PYTHON}")
   target_link_libraries(crushbench PRIVATE crush_io crush_reference crush_validation crush_solver
                         CLI11::CLI11 nlohmann_json::nlohmann_json)
 endif()
@@ -170,4 +171,10 @@ if(CRUSHBENCH_TESTS)
       endif()
     endif()
   endforeach()
+  # The CI tier of the validation (issue: label validation-ci), not part of the sanitizer run.
+  if(TARGET crushbench AND NOT CRUSHBENCH_SANITIZE)
+    add_test(NAME validation_ci
+             COMMAND ${CMAKE_SOURCE_DIR}/scripts/check-validation ${CMAKE_BINARY_DIR} ${CMAKE_BINARY_DIR}/validation-ci)
+    set_tests_properties(validation_ci PROPERTIES LABELS "validation-ci" TIMEOUT 1500)
+  endif()
 endif()

@@ -6,6 +6,7 @@
 #include "app/command.h"
 #include "app/io/runner.h"
 #include "app/io/scene_file.h"
+#include "reference/fclib_io.h"
 
 namespace {
 
@@ -22,6 +23,10 @@ int run_run(RunCliOptions& o) {
   }
   if (o.run.resume_dir.empty() && o.run.scene_path.empty()) throw UsageError("give a SCENE file or --resume DIR");
   o.run.version = CRUSHBENCH_VERSION;
+  o.run.write_fclib = [](const crush::FrictionContactProblem& p, const std::string& path) -> std::string {
+    const crush::FclibStatus s = crush::write_fclib_local(p, path, "crushbench run");
+    return s == crush::FclibStatus::kOk ? std::string() : std::string(crush::to_string(s));
+  };
   try {
     return crush::io::run_scene(o.run);
   } catch (const crush::io::SceneError& e) {

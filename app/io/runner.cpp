@@ -2,7 +2,9 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
+#include <cstdio>
 #include <csignal>
 #include <cstring>
 #include <filesystem>
@@ -96,6 +98,7 @@ class Run {
   void snapshots();
   void vtk_frame();
   void checkpoint();
+  void export_fclib();
   void write_summary(const std::string& status, bool complete);
   double elapsed() const {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
@@ -115,6 +118,8 @@ class Run {
 void Run::prepare_fresh() {
   if (opt_.out_dir.empty()) throw InputError("--out DIR is required");
   scene_ = resolve_scene(opt_.scene_path, opt_.overrides, opt_.has_seed ? &opt_.seed : nullptr);
+  if (scene_.output.export_fclib && !opt_.write_fclib)
+    throw InputError("output.export_fclib: this build has no FCLIB writer");
   sim_ = build_or_throw(scene_, "scene " + opt_.scene_path);
   dir_ = opt_.out_dir;
   // Input is valid: only now touch the output folder.
@@ -245,6 +250,15 @@ void Run::checkpoint() {
   last_checkpoint_step_ = sim_->world().step_count();
 }
 
+void Run::export_fclib() {
+  std::error_code ec;
+  fs::create_directories(dir_ + "/fclib", ec);
+  char name[64];
+  std::snprintf(name, sizeof name, "/fclib/step_%08lld.hdf5", static_cast<long long>(sim_->world().step_count()));
+  const std::string why = opt_.write_fclib(sim_->world().last_problem(), dir_ + name);
+  if (!why.empty()) throw std::runtime_error("cannot write " + dir_ + name + ": " + why);
+}
+
 void Run::write_summary(const std::string& status, bool complete) {
   SummaryInfo info;
   info.scene = scene_to_json(scene_);
@@ -276,6 +290,9 @@ void Run::after_step(const SimulationStepInfo& info, Phase phase_before) {
   if (step % scene_.output.timeseries_every == 0) write_row(info);
   snapshots();
   if (scene_.output.vtk_every > 0 && step % scene_.output.vtk_every == 0) vtk_frame();
+  const auto& fs_steps = scene_.output.export_fclib_steps;
+  if (scene_.output.export_fclib && std::find(fs_steps.begin(), fs_steps.end(), step) != fs_steps.end())
+    export_fclib();
   if (scene_.output.checkpoint_every > 0 && step % scene_.output.checkpoint_every == 0) checkpoint();
 }
 
@@ -313,6 +330,7 @@ int Run::execute() {
   if (rs_.last_timeseries_step != sim_->world().step_count()) write_row(info);
   check_io(write_snapshot(dir_, "final", sim_->world()), "final snapshot");
   if (scene_.output.vtk_every > 0) vtk_frame();
+  if (scene_.output.export_fclib && scene_.output.export_fclib_steps.empty() && !non_finite) export_fclib();
   write_summary(to_string(sim_->status()), true);
   if (non_finite) {
     std::cerr << "crushbench run: non-finite state (NaN/inf) at step " << sim_->world().step_count()

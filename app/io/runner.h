@@ -5,7 +5,7 @@
 //
 // Writes into DIR: timeseries.csv, fragments_<tag>.csv / contacts_<tag>.csv snapshots (and _final),
 // vtk/*.vtp + series.pvd (output.vtk_every > 0), checkpoint.bin (output.checkpoint_every > 0, and on
-// SIGINT/SIGTERM), and summary.json last (atomically).
+// SIGINT/SIGTERM), fclib/step_<n>.hdf5 (output.export_fclib), and summary.json last (atomically).
 //
 // Exit codes: 0 the run completed (any stop criterion, also a step or time limit, or no grains left);
 // 1 NaN/inf in the state (summary.json says non_finite_state, complete: true; the last checkpoint stays)
@@ -16,9 +16,14 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <stdexcept>
 #include <string>
 #include <vector>
+
+namespace crush {
+struct FrictionContactProblem;
+}
 
 namespace crush::io {
 
@@ -36,6 +41,11 @@ struct RunOptions {
   std::string resume_dir;
   bool quiet = false;
   std::string version = "unknown";
+  // Writes one friction-contact problem as an FCLIB file; returns "" or a one-line reason. Set by the
+  // command line (the FCLIB writer lives in reference/, which app/io does not link). Used for
+  // output.export_fclib: the problem of each step listed in output.export_fclib_steps (of the last
+  // step when the list is empty) goes to DIR/fclib/step_<n>.hdf5. Unset: exporting is refused (exit 2).
+  std::function<std::string(const FrictionContactProblem&, const std::string& path)> write_fclib;
 };
 
 inline constexpr int kExitInterruptedInt = 130;   // 128 + SIGINT

@@ -58,8 +58,8 @@
 //   output.snapshot_force_N             [numbers]       each finite and > 0
 //   output.vtk_every                    integer         >= 0 (0 = off)
 //   output.checkpoint_every             integer         >= 0 (0 = off)
-//   output.export_fclib                 boolean
-//   output.export_fclib_steps           [integers]      each >= 0
+//   output.export_fclib                 boolean         the friction-contact problems to DIR/fclib/
+//   output.export_fclib_steps           [integers]      each >= 0 (empty: the last step only)
 //   solver.friction                     number          finite and >= 0
 //   solver.gs_tolerance                 number          finite and > 0
 //   solver.gs_max_iterations            integer         >= 1

@@ -15,10 +15,13 @@
 // W + sigma P_T has a positive definite symmetric part for all sigma >= 0, so it is invertible, its Schur
 // complement on N is > 0 and r(sigma) is continuous; h(0) < 0 exactly when stick fails (b_N < 0), and
 // h(sigma -> inf) = -mu b_N / W_NN > 0. So a root always exists in (0, inf): an existence proof and a
-// bracket at once. It is found to machine precision by Brent's method, on sigma in [0, s] or on
-// kappa = 1/sigma in [0, 1/s] (s the mean tangential stiffness), so that the root variable keeps full
-// relative precision for slow and for fast sliding alike. One evaluation of h (a 2x2 inverse and a Schur
-// complement) costs about 40 flops.
+// bracket at once. The root is found to machine precision by a safeguarded Newton method on
+// psi(sigma) = mu r_N / |r_T| - 1 (same root; exactly linear in sigma for an isotropic block, so Newton is
+// nearly one-step), kept inside the shrinking bracket by bisection, and started from the contact's root
+// of the previous Gauss-Seidel sweep when given (2-4 evaluations). Should Newton fail (NaN, step cap),
+// Brent's method takes over on sigma in [0, s] or on kappa = 1/sigma in [0, 1/s] (s the mean tangential
+// stiffness), so that the root variable keeps full relative precision for slow and fast sliding alike.
+// One evaluation (a 2x2 inverse and a Schur complement) costs about 40-60 flops.
 // When the problem has several slide solutions (large mu with strong N-T coupling), one of them is returned.
 #pragma once
 
@@ -33,7 +36,7 @@ enum class LocalStatus : std::uint8_t {
   kStick,           // r = -W^-1 b inside the cone, u = 0
   kSlide,           // r on the cone boundary (for mu = 0: r_T = 0, frictionless), u_N = 0
   kNotConverged,    // the root find hit its cap; r is the last iterate, not to be trusted
-  kInvalidInput,    // NaN/inf, mu < 0, W not symmetric or not positive definite
+  kInvalidInput,    // NaN/inf, mu < 0, W far from symmetric or its symmetric part not positive definite
 };
 const char* to_string(LocalStatus s);
 

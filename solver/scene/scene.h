@@ -57,7 +57,10 @@ enum class LoadingMode : std::uint8_t { kNone = 0, kDisplacement, kForce };
 struct LoadingSpec {
   LoadingMode mode = LoadingMode::kNone;
   double rate = 2.5e-4;          // kDisplacement: m/s downward; kForce: N/s (the paper: 1.2e3 N/s)
-  double plate_mass_kg = 1.0;    // the top plate's mass (force control, and the servo of displacement control)
+  // The top plate's mass: the dynamic plate of force control, and the servo of displacement control. For the
+  // servo it is not a physical parameter, but Gauss-Seidel converges at a rate set by the mass ratio of the
+  // plate and the grains it presses (a heavy plate on a light grain: ~100 sweeps per step; 0.01 kg: ~15).
+  double plate_mass_kg = 0.01;
   // Displacement control: the loading machine's stiffness (N/m) between the prescribed displacement and
   // the plate (World: WallParams::top_stiffness explains why rigid grains need it). <= 0: kinematic plate.
   double machine_stiffness = 1e7;

@@ -172,8 +172,8 @@ TEST(Checkpoint, RestoredSimulationContinuesBitIdentically) {
   Scene s;
   s.grain.shape = GrainShape::kCube;
   s.grain.size_m = 0.01;
-  s.grain.count = 2;
-  s.grain.placement = Placement::kCentre;
+  s.grain.count = 3;
+  s.grain.placement = Placement::kStack;
   s.container.cylinder = false;
   s.deposition.enabled = false;
   s.time.dt = 1e-4;
@@ -182,7 +182,8 @@ TEST(Checkpoint, RestoredSimulationContinuesBitIdentically) {
   std::unique_ptr<Simulation> a, b;
   std::string why;
   ASSERT_EQ(Simulation::build(s, a, why), BuildStatus::kOk) << why;
-  for (int i = 0; i < 60; ++i) a->step();  // the cubes fall and land
+  for (int i = 0; i < 60; ++i) a->step();  // the stack settles on the plate
+  ASSERT_GT(a->world().contacts().size(), 0u);  // so the continuation exercises the contact solver
   Checkpoint ck;
   ck.scene_toml = scene_to_toml(s);
   ck.sim = a->state();

@@ -19,6 +19,7 @@
 #include "app/cli_test_util.h"
 #include "app/io/progress.h"
 #include "app/io/scene_file.h"
+#include "reference/fclib_io.h"
 
 extern char** environ;
 
@@ -345,6 +346,24 @@ TEST(CmdRun, BadInvocationsExitTwoWithoutOutput) {
   const auto r = run_crushbench("run --resume " + dir + "/damaged");
   EXPECT_EQ(r.exit_code, 2) << r.err;
   EXPECT_FALSE(fs::exists(dir + "/damaged/summary.json"));
+}
+
+// output.export_fclib: the problems of the listed steps as FCLIB files that read back (3 cubes resting:
+// 14 to 16 contact points, each a 3 x 3 block).
+TEST(CmdRun, ExportsFclibProblems) {
+  const std::string dir = temp_dir("fclib");
+  const std::string scene = write(dir + "/cubes.toml", kCubes);
+  const auto r = run_crushbench("run " + scene + " --out " + dir + "/o --set time.max_steps=12 --set output.export_fclib=true "
+                                "--set \"output.export_fclib_steps=[5, 10]\"");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  for (const char* f : {"/o/fclib/step_00000005.hdf5", "/o/fclib/step_00000010.hdf5"}) {
+    crush::FrictionContactProblem p;
+    ASSERT_EQ(crush::read_fclib_local(dir + f, p), crush::FclibStatus::kOk) << f;
+    EXPECT_GT(p.contacts, 0) << f;
+    EXPECT_EQ(p.q.size(), 3 * p.contacts);
+    EXPECT_EQ(static_cast<int>(p.mu.size()), p.contacts);
+  }
+  EXPECT_FALSE(fs::exists(dir + "/o/fclib/step_00000012.hdf5"));
 }
 
 // The progress line's fraction and text (the line itself is drawn only on a terminal).

@@ -10,6 +10,14 @@
 #include "solver/common/rng.h"
 #include "solver/dynamics/friction_contact.h"
 
+// Siconos numerics 4.4 leaks inside its own code: solver_options_delete does not free the options of
+// the internal (local) solver that solver_options_create allocated, and NSN_AC's NM_preserve copies are
+// never freed (measured with LeakSanitizer: every leaked block's stack is inside libsiconos_numerics,
+// called from solver_options_create / fc3d_nsgs_set_default / fc3d_nonsmooth_Newton_solvers_solve).
+// Suppress those so that the AddressSanitizer CI run judges our code. Unused without a sanitizer.
+extern "C" const char* __lsan_default_suppressions();
+extern "C" const char* __lsan_default_suppressions() { return "leak:libsiconos_numerics.so\n"; }
+
 namespace crush {
 namespace {
 

@@ -1,0 +1,171 @@
+// crushbench validate --tier ci|nightly|full --out DIR: runs the validation cases' realisations, compares
+// their statistics with the published numbers (data/published/iliev2019.toml) and writes DIR/report.json,
+// DIR/report.md and the PNG figures (drawn by scripts/plot_report.py from DIR/figures.json). Exits 1 when
+// a statistic fails, 0 when all pass, 2 on bad input.
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <iostream>
+#include <memory>
+#include <sstream>
+#include <unistd.h>
+#include <algorithm>
+
+#include <nlohmann/json.hpp>
+#include <toml++/toml.h>
+
+#include "app/command.h"
+#include "app/io/atomic_file.h"
+#include "app/io/scene_file.h"
+#include "validation/cases/case.h"
+
+namespace {
+
+void write_or_throw(const std::string& path, const std::string& data) {
+  const crush::io::IoStatus st = crush::io::write_file_atomic(path, data);
+  if (st != crush::io::IoStatus::kOk) throw std::runtime_error("cannot write " + path + ": " + crush::io::to_string(st));
+}
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+using namespace crush;
+using namespace crush::validation;
+
+struct ValidateOptions {
+  std::string tier = "ci";
+  std::string out;
+  std::string data_dir = CRUSHBENCH_DATA_DIR;
+  std::string python = CRUSHBENCH_PYTHON_EXE;
+  std::vector<std::string> only;
+  bool no_plots = false;
+};
+
+void flatten(const toml::table& t, const std::string& prefix, Published& out) {
+  for (const auto& [k, v] : t) {
+    const std::string key = prefix.empty() ? std::string(k.str()) : prefix + "." + std::string(k.str());
+    if (const auto* sub = v.as_table()) flatten(*sub, key, out);
+    else if (auto d = v.value<double>()) out[key] = *d;
+  }
+}
+
+json statistic_json(const Statistic& s) {
+  auto num = [](double x) { return std::isfinite(x) ? json(x) : json(nullptr); };
+  return {{"statistic", s.statistic}, {"figure", s.figure},        {"measured", num(s.measured)},
+          {"published", num(s.published)}, {"tolerance", num(s.tolerance)},
+          {"ci95", {num(s.ci95_lo), num(s.ci95_hi)}}, {"pass", s.pass}, {"note", s.note}};
+}
+
+int run_validate(const ValidateOptions& o) {
+  Tier tier;
+  if (!parse_tier(o.tier, tier)) throw app::UsageError("--tier '" + o.tier + "': must be ci, nightly or full");
+  if (o.out.empty()) throw app::UsageError("--out DIR is required");
+  const std::string pub_path = o.data_dir + "/published/iliev2019.toml";
+  Published published;
+  try {
+    flatten(toml::parse_file(pub_path), "", published);
+  } catch (const std::exception& e) {
+    throw app::UsageError("published values '" + pub_path + "': " + e.what());
+  }
+  const bool full = tier == Tier::kFull;
+  TierScenes scenes;
+  try {
+    scenes.single_grain = io::resolve_scene(o.data_dir + (full ? "/scenes/single_grain.toml" : "/scenes/single_grain_ci.toml"), {}, nullptr);
+    scenes.packed_bed = io::resolve_scene(o.data_dir + (full ? "/scenes/packed_bed.toml" : "/scenes/packed_bed_ci.toml"), {}, nullptr);
+  } catch (const std::exception& e) {
+    throw app::UsageError(e.what());
+  }
+  fs::create_directories(o.out);
+
+  const auto t0 = std::chrono::steady_clock::now();
+  json report;
+  report["tier"] = o.tier;
+  report["version"] = CRUSHBENCH_VERSION;
+  report["cases"] = json::object();
+  json figures = json::array();
+  json runs = json::object();
+  bool all_pass = true;
+  std::vector<Statistic> table;
+  for (const auto& c : make_cases()) {
+    if (!o.only.empty() && std::find(o.only.begin(), o.only.end(), c->name()) == o.only.end()) continue;
+    const std::vector<Scene> todo = c->realisations(tier, scenes);
+    std::vector<RunRecord> records;
+    records.reserve(todo.size());
+    for (std::size_t i = 0; i < todo.size(); ++i) {
+      records.push_back(run_realisation(todo[i]));
+      if (isatty(2))
+        std::cerr << "\rvalidate " << c->name() << ": " << i + 1 << "/" << todo.size() << " realisations" << std::flush;
+    }
+    if (isatty(2)) std::cerr << "\n";
+    const CaseResult res = c->evaluate(tier, records, published);
+    runs[c->name()] = {{"realisations", res.realisations},
+                       {"failed_realisations", res.failed_realisations},
+                       {"wall_time_s", res.wall_time_s}};
+    for (const Statistic& s : res.statistics) {
+      report["cases"][s.name] = statistic_json(s);
+      all_pass = all_pass && s.pass;
+      table.push_back(s);
+    }
+    for (const FigureData& f : res.figures) {
+      json jf = {{"file", f.file}, {"title", f.title}, {"xlabel", f.xlabel}, {"ylabel", f.ylabel},
+                 {"logx", f.logx}, {"logy", f.logy}, {"series", json::array()}};
+      for (const FigureSeries& s : f.series)
+        jf["series"].push_back({{"label", s.label}, {"x", s.x}, {"y", s.y}, {"yerr", s.yerr}, {"style", s.style}});
+      figures.push_back(jf);
+    }
+  }
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  report["runs"] = runs;
+  report["wall_time_s"] = wall;
+  report["pass"] = all_pass;
+
+  write_or_throw(o.out + "/figures.json", figures.dump(1));
+  // Figures: the plotting script reads figures.json (Debian's python3-matplotlib).
+  std::vector<std::string> pngs;
+  if (!o.no_plots) {
+    const std::string cmd = o.python + " " + o.data_dir + "/../scripts/plot_report.py " + o.out + "/figures.json " + o.out;
+    if (std::system(cmd.c_str()) != 0) report["plot_error"] = "plot_report.py failed: " + cmd;
+    for (const auto& f : figures) pngs.push_back(f["file"].get<std::string>());
+  }
+
+  std::ostringstream md;
+  md << "# crushbench validation report (tier " << o.tier << ")\n\n";
+  md << "Published values: Iliev, Wittel & Herrmann, Phys. Rev. E 99, 012904 (2019), from "
+     << "`data/published/iliev2019.toml`. Measured values come from the simulations of this run.\n\n";
+  md << "| case | figure | statistic | measured | 95% CI | published | tolerance | pass |\n";
+  md << "| --- | --- | --- | --- | --- | --- | --- | --- |\n";
+  md << std::setprecision(4);
+  for (const Statistic& s : table)
+    md << "| " << s.name << " | " << s.figure << " | " << s.statistic << " | " << s.measured << " | [" << s.ci95_lo
+       << ", " << s.ci95_hi << "] | " << s.published << " | +-" << s.tolerance << " | " << (s.pass ? "yes" : "**no**")
+       << " |\n";
+  md << "\nNotes:\n\n";
+  for (const Statistic& s : table) md << "- `" << s.name << "`: " << s.note << "\n";
+  md << "\nRealisations:\n\n";
+  for (const auto& [name, r] : runs.items())
+    md << "- " << name << ": " << r["realisations"] << " runs (" << r["failed_realisations"] << " failed), "
+       << std::setprecision(3) << r["wall_time_s"].get<double>() << " s\n";
+  md << "\nTotal wall time: " << wall << " s.\n\n";
+  for (const std::string& p : pngs) md << "![" << p << "](" << p << ")\n\n";
+  write_or_throw(o.out + "/report.md", md.str());
+  write_or_throw(o.out + "/report.json", report.dump(2));
+  std::cout << md.str();
+  return all_pass ? app::kExitOk : app::kExitFailure;
+}
+
+const bool registered = crush::app::register_command(
+    {"validate", "Run the validation cases of a tier and write a report against the published numbers",
+     [](CLI::App& sub) {
+       auto o = std::make_shared<ValidateOptions>();
+       sub.add_option("--tier", o->tier, "ci, nightly or full");
+       sub.add_option("--out", o->out, "output folder for report.json, report.md and figures")->required();
+       sub.add_option("--data", o->data_dir, "the data/ folder (scenes, published values)");
+       sub.add_option("--case", o->only, "run only these cases (repeatable)");
+       sub.add_flag("--no-plots", o->no_plots, "skip the PNG figures");
+       return [o]() { return run_validate(*o); };
+     }});
+
+}  // namespace
