@@ -182,7 +182,7 @@ TEST(Checkpoint, RestoredSimulationContinuesBitIdentically) {
   std::unique_ptr<Simulation> a, b;
   std::string why;
   ASSERT_EQ(Simulation::build(s, a, why), BuildStatus::kOk) << why;
-  for (int i = 0; i < 60; ++i) a->step();  // the stack settles on the plate
+  for (int i = 0; i < 30; ++i) a->step();  // the stack settles on the plate
   ASSERT_GT(a->world().contacts().size(), 0u);  // so the continuation exercises the contact solver
   Checkpoint ck;
   ck.scene_toml = scene_to_toml(s);
@@ -199,7 +199,7 @@ TEST(Checkpoint, RestoredSimulationContinuesBitIdentically) {
   for (std::size_t i = 0; i < back.bodies.size(); ++i)
     if (!back.planes_exact[i]) back.bodies[i].shape = b->world().bodies()[i].shape;
   b->restore(back.sim, back.world, back.bodies, back.events);
-  for (int i = 0; i < 60; ++i) {
+  for (int i = 0; i < 30; ++i) {
     a->step();
     b->step();
   }

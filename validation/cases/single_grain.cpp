@@ -16,6 +16,7 @@
 #include "validation/stats/data_collapse.h"
 #include "validation/stats/linear_fit.h"
 #include "validation/stats/lognormal.h"
+#include "validation/stats/goodness_of_fit.h"
 #include "validation/stats/model_comparison.h"
 
 namespace crush::validation {
@@ -139,7 +140,8 @@ class SingleGrain final : public ValidationCase {
     if (!samples.empty()) {
       const stats::CollapseSample& last = samples.back();
       const auto ln = stats::fit_lognormal_weighted(last.x, last.w);
-      const auto ks = stats::lognormal_ks_test(last.x, ln.mu, ln.sigma);
+      // Volume-weighted ECDF against the volume-weighted log-normal fit (Kish's effective size for the p-value).
+      const auto ks = stats::ks_test_weighted(last.x, last.w, [&](double x) { return stats::lognormal_cdf(x, ln.mu, ln.sigma); });
       Statistic st;
       st.name = "single_grain_psd.lognormal_ks_p";
       st.figure = "Fig. 6";
@@ -150,7 +152,8 @@ class SingleGrain final : public ValidationCase {
       st.ci95_lo = st.ci95_hi = ks.p_value;
       st.pass = std::isfinite(ks.p_value) && ks.p_value > 0.05;
       st.note = "accepted (as the paper finds) when p > 0.05; n = " + std::to_string(last.x.size()) +
-                " fragments at h = " + std::to_string(last.h) + " cm; unweighted KS against the volume-weighted fit";
+                " fragments at h = " + std::to_string(last.h) + " cm (effective n " + std::to_string(ks.effective_n) +
+                "), volume-weighted KS against the volume-weighted fit";
       res.statistics.push_back(st);
       const double xmin = *std::min_element(last.x.begin(), last.x.end());
       const double xmax = *std::max_element(last.x.begin(), last.x.end());
