@@ -13,13 +13,12 @@ TEST(Verify, RestPlateForceEqualsWeight) {
   // One cube dropped from 1% of its size above the plate settles; tolerance: plate force = weight to
   // 1e-6 relative (the issue), overlap below 1e-9 d (nothing pushes a resting grain into the plate:
   // the Signorini condition holds the end-of-step gap at zero up to rounding).
-  Scene s = test::cube_scene(1);
-  s.grain.placement = Placement::kExplicit;
-  s.grain.positions = {Vec3(0, 0, 0.0125 * 1.01)};
+  const Scene s = test::verify_scene("rest");
   auto sim = test::build_or_fail(s);
   ASSERT_TRUE(sim);
   StepStats last;
-  for (int i = 0; i < 4000; ++i) last = sim->step().stats;
+  while (!is_stopped(sim->status())) last = sim->step().stats;
+  EXPECT_EQ(sim->world().step_count(), 4000);
   const Body& b = sim->world().bodies()[0];
   const double weight = b.mass * 9.8;
   EXPECT_NEAR(last.bottom_force, weight, 1e-6 * weight);
@@ -43,8 +42,9 @@ TEST_P(InclineTest, StickBelowSlideAbove) {
   // a = g (sin theta - mu cos theta), checked to 1% (the issue's tolerance).
   const double mu = 0.3, g = 9.8, tan_t = GetParam().tan_theta;
   const double theta = std::atan(tan_t);
-  Scene s = test::cube_scene(1, 0.0125, mu);
-  s.container.gravity = Vec3(g * std::sin(theta), 0.0, -g * std::cos(theta));
+  const Scene s = test::verify_scene(GetParam().name);
+  ASSERT_NEAR(s.container.gravity.x() / -s.container.gravity.z(), tan_t, 1e-15);
+  ASSERT_EQ(s.solver.friction, mu);
   auto sim = test::build_or_fail(s);
   ASSERT_TRUE(sim);
   for (int i = 0; i < 200; ++i) sim->step();
@@ -67,7 +67,7 @@ TEST_P(InclineTest, StickBelowSlideAbove) {
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(Cases, InclineTest, ::testing::Values(Incline{"stick", 0.2}, Incline{"slide", 0.5}),
+INSTANTIATE_TEST_SUITE_P(Cases, InclineTest, ::testing::Values(Incline{"incline_stick", 0.2}, Incline{"incline_slide", 0.5}),
                          [](const ::testing::TestParamInfo<Incline>& i) { return std::string(i.param.name); });
 
 TEST(Verify, StackOfTenCubesStaysAtRest) {
@@ -75,8 +75,8 @@ TEST(Verify, StackOfTenCubesStaysAtRest) {
   // stops at a relative impulse change of 1e-8, which leaves velocities of a few nm/s in this stack of
   // redundant (4-point) contacts; over 0.5 s that is well below 1e-6 d, and a real drift (a sliding
   // or sinking stack) is orders of magnitude above it.
-  Scene s = test::cube_scene(10);
-  s.solver.gs_tolerance = 1e-8;
+  const Scene s = test::verify_scene("stack");
+  ASSERT_EQ(s.grain.count, 10);
   auto sim = test::build_or_fail(s);
   ASSERT_TRUE(sim);
   std::vector<Vec3> start;
@@ -106,13 +106,10 @@ TEST(Verify, PlateCompressionForceAndStress) {
   // An unbreakable box between plates, the top plate moving down at constant rate: the top-plate force
   // equals the sum of the contact normal forces on it, and the grain's stress Eq. (2) gives
   // sigma_zz = -F / A for a prism of cross-section A (sigma_zz = -F h / V).
-  Scene s = test::cube_scene(1);
-  s.loading.mode = LoadingMode::kDisplacement;
-  s.loading.rate = 2.5e-4;
-  s.loading.h0_m = 0.025 + 1e-6;
+  const Scene s = test::verify_scene("plate_compression");
   auto sim = test::build_or_fail(s);
   ASSERT_TRUE(sim);
-  for (int i = 0; i < 100; ++i) sim->step();
+  while (!is_stopped(sim->status())) sim->step();
   // The plate advances into a rigid grain: after contact the grain is held; the force is what the
   // Signorini condition needs to stop the plate's approach (the plate is kinematic).
   const auto& contacts = sim->world().contacts();
@@ -148,18 +145,7 @@ TEST(Verify, ClosedBoxGainsNoEnergy) {
   // Cubes with random velocities in a closed container (plates and cylinder), no gravity: with e = 0 and
   // dissipative friction the kinetic energy may only fall. Checked step by step with a relative slack of
   // 1e-9 for rounding.
-  Scene s = test::cube_scene(6);
-  s.grain.placement = Placement::kRandom;
-  s.grain.random_orientation = true;
-  s.grain.shape = GrainShape::kRandomHull;
-  s.grain.size_m = 0.01;
-  s.container.cylinder = true;
-  s.container.cylinder_radius_m = 0.04;
-  s.container.gravity = Vec3::Zero();
-  s.loading.mode = LoadingMode::kDisplacement;
-  s.loading.rate = 0.0;
-  s.loading.h0_m = 0.08;
-  s.solver.gs_tolerance = 1e-10;
+  const Scene s = test::verify_scene("closed_box");
   auto sim = test::build_or_fail(s);
   ASSERT_TRUE(sim);
   Rng rng(3);

@@ -6,6 +6,7 @@
 
 #include <gtest/gtest.h>
 
+#include "app/io/scene_file.h"
 #include "solver/scene/simulation.h"
 
 namespace crush::test {
@@ -16,6 +17,11 @@ inline std::unique_ptr<Simulation> build_or_fail(const Scene& scene) {
   const BuildStatus s = Simulation::build(scene, sim, why);
   EXPECT_EQ(s, BuildStatus::kOk) << why;
   return sim;
+}
+
+// The scene file data/scenes/verify/<name>.toml, resolved as `crushbench run` resolves it.
+inline Scene verify_scene(const std::string& name) {
+  return io::resolve_scene(std::string(CRUSHBENCH_SOURCE_DIR) + "/data/scenes/verify/" + name + ".toml", {}, nullptr);
 }
 
 // A cube of half-edge h at rest on the plate (placement kStack puts it exactly on the plate), friction mu,
