@@ -29,6 +29,7 @@
 //   loading.mode                        enum            none | displacement | force
 //   loading.rate                        number          finite and >= 0 (m/s or N/s)
 //   loading.plate_mass_kg               number          finite and > 0
+//   loading.machine_stiffness           number          finite; <= 0 means a purely kinematic plate (N/m)
 //   loading.h0_m                        number          finite; <= 0 means "gap_m above the deposit"
 //   loading.gap_m                       number          finite and >= 0
 //   loading.force_offset_N              number          finite
@@ -494,6 +495,7 @@ std::vector<Key> make_keys() {
                                                                            {"force", LoadingMode::kForce}}));
   keys.push_back(number_key("loading.rate", CRUSH_ACC(loading.rate), Range::kNonNegative));
   keys.push_back(number_key("loading.plate_mass_kg", CRUSH_ACC(loading.plate_mass_kg), Range::kPositive));
+  keys.push_back(number_key("loading.machine_stiffness", CRUSH_ACC(loading.machine_stiffness), Range::kFinite));
   keys.push_back(number_key("loading.h0_m", CRUSH_ACC(loading.h0_m), Range::kFinite));
   keys.push_back(number_key("loading.gap_m", CRUSH_ACC(loading.gap_m), Range::kNonNegative));
   keys.push_back(number_key("loading.force_offset_N", CRUSH_ACC(loading.force_offset_N), Range::kFinite));

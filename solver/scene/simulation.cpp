@@ -346,7 +346,7 @@ int Simulation::apply_breakage(const StepStats& stats, SimulationStepInfo& info)
     ev.sigma_zz_Pa = world_stress.tensor(2, 2);
     ev.diameter_m = parent.diameter;
     ev.top_force_N = last_top_force_;
-    if (!first_break_) first_break_ = ev;
+    // first_break_ is taken from breaks_.front() once the event is complete (split outcome included).
 
     const ConvexPolyhedron world_shape = parent.shape->transformed(parent.pose);
     const Vec3 normal_world = r * d.plane_normal;
@@ -397,6 +397,7 @@ int Simulation::apply_breakage(const StepStats& stats, SimulationStepInfo& info)
     world_.remove_body(idx);
   }
   if (breaks > 0) sync_pf_samples();
+  if (!first_break_ && !breaks_.empty()) first_break_ = breaks_.front();
   info.breaks = breaks;
   info.removed = static_cast<int>(to_remove.size());
   return breaks;

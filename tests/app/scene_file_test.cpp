@@ -93,6 +93,7 @@ gravity = [0.0, -1.0, -9.0]
 mode = "force"
 rate = 1200.0
 plate_mass_kg = 3.0
+machine_stiffness = 2.5e6
 h0_m = 0.05
 gap_m = 0.001
 force_offset_N = 10.0
@@ -169,6 +170,7 @@ TEST(SceneFile, EveryKeyIsRead) {
   EXPECT_EQ(s.loading.mode, LoadingMode::kForce);
   EXPECT_EQ(s.loading.rate, 1200.0);
   EXPECT_EQ(s.loading.plate_mass_kg, 3.0);
+  EXPECT_EQ(s.loading.machine_stiffness, 2.5e6);
   EXPECT_EQ(s.loading.h0_m, 0.05);
   EXPECT_EQ(s.loading.gap_m, 0.001);
   EXPECT_EQ(s.loading.force_offset_N, 10.0);
