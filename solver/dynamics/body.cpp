@@ -26,7 +26,11 @@ bool make_body(const ConvexPolyhedron& shape_in_world, double density, Body& bod
   to_body.rotation = Quat(r.transpose());
   to_body.rotation.normalize();
   to_body.translation = -(r.transpose() * mp.centroid);
-  auto shape = std::make_shared<ConvexPolyhedron>(shape_in_world.transformed(to_body));
+  // Rebuilt from its body-frame vertices and faces (not by rotating the face planes), so that a shape
+  // restored from a checkpoint's vertices and faces is the same, bit for bit.
+  const ConvexPolyhedron moved = shape_in_world.transformed(to_body);
+  auto shape = std::make_shared<ConvexPolyhedron>();
+  if (ConvexPolyhedron::from_faces(moved.vertices(), moved.face_lists(), *shape) != GeometryStatus::kOk) *shape = moved;
   body.shape = shape;
   body.volume = mp.volume;
   body.mass = mp.mass;
