@@ -14,6 +14,8 @@
 // cached simplex. If any fast step reports failure, an exhaustive separating-axis test / feature-pair
 // distance answers (exact, slow). The manifold is described in cp_manifold.h.
 
+#pragma once
+
 #include <array>
 #include <cstdint>
 

@@ -19,7 +19,10 @@ inline constexpr double kParallel = 1e-12;
 inline constexpr double kEdgeParallel = 1e-6;
 
 // Manifold: two contact points closer than this fraction of s are merged. Unit: fraction of s.
-inline constexpr double kSamePoint = 1e-12;
+// 1e-6, not a rounding-level value: two identical cube faces rotated by 1e-10 rad clip to an octagon
+// whose vertices pair up 1e-10 s apart; such near-duplicates carry no independent moment arm but make
+// the Delassus matrix nearly singular, and Gauss-Seidel then needed 10^5 sweeps on a two-cube stack.
+inline constexpr double kSamePoint = 1e-6;
 
 // GJK distance: stop when the duality gap |v|^2 - v . w is below this fraction of |v|^2 (the
 // distance is then known to a relative 1e-14/2; on polytopes GJK usually stops earlier, exactly, when the

@@ -122,6 +122,31 @@ void clip(const Poly& in, const Vec3& side_normal, double side_offset, Poly& out
   }
 }
 
+// Removes polygon vertices within eps of the line through their neighbours (collinear or duplicate).
+// Two faces that are parallel to rounding clip to polygons with extra vertices along the edges, where the
+// incident edges cross the side planes at arbitrary points; they add no moment arm but make the
+// Delassus matrix nearly singular (Gauss-Seidel then crawls).
+void drop_collinear(Poly& poly, double eps) {
+  bool changed = true;
+  while (changed && poly.n > 3) {
+    changed = false;
+    for (int k = 0; k < poly.n; ++k) {
+      const Vec3& a = poly.p[(k + poly.n - 1) % poly.n];
+      const Vec3& b = poly.p[k];
+      const Vec3& c = poly.p[(k + 1) % poly.n];
+      const Vec3 ac = c - a;
+      const double len = ac.norm();
+      const double dist = len > 0.0 ? (b - a).cross(ac).norm() / len : (b - a).norm();
+      if (dist <= eps) {
+        for (int j = k; j + 1 < poly.n; ++j) poly.p[j] = poly.p[j + 1];
+        --poly.n;
+        changed = true;
+        break;
+      }
+    }
+  }
+}
+
 void add_point(Manifold& m, ManifoldPoint* buf, int& nbuf, int cap, const Vec3& x, double g, double same) {
   for (int k = 0; k < nbuf; ++k)
     if ((buf[k].x - x).squaredNorm() <= same * same) {
@@ -258,6 +283,7 @@ Manifold build_manifold(const Pair& pair, const Vec3& n, double gap, double tole
     clip(*cur, sn, sn.dot(p), *nxt);
     std::swap(cur, nxt);
   }
+  drop_collinear(*cur, same);
   const double along = std::fabs(ref_n.dot(n));
   const double keep = std::max(gap, 0.0) + tolerance;
   ManifoldPoint buf[kMaxClip];
