@@ -1,0 +1,282 @@
+// crushbench contact-check: every narrow-phase method (reference/contact_method.h) on the same random and hard
+// grain pairs (app/contact_cases.h), timed and compared with the exact oracle.
+//
+// Per method and case:
+//   ns_per_pair      median over pairs of each pair's median query time over kTimingRepeats passes of the whole
+//                    set (std::chrono::steady_clock around query() alone; prepare() and make_cache() untimed).
+//                    Queries are cold (cache = null) except in "warm", where each pass makes a fresh cache,
+//                    queries the previous poses untimed, then times the new poses with that cache; a method
+//                    without cache (make_cache() null) is timed cold there too.
+//   normal_err_p*    angle atan2(|n x n_o|, n . n_o) in rad between the method's normal and the oracle's, over
+//                    the pairs where the method returned kOk with a measured gap (finite) or contact points.
+//   gap_err_p*       |gap - gap_o| / max(|gap_o|, kGapErrorFloor d) (d = circumscribed diameter of A); for
+//                    "touching" (gap_o = 0) the absolute |gap - gap_o| / d. Only over pairs with a finite gap:
+//                    a method reporting gap = +inf ("separated, distance not measured", libccd and Bullet
+//                    clipping) has no gap measurement there, which is not an error.
+//   percentiles      nearest rank: the value at rank ceil(q n) of the n sorted values; null when n = 0.
+//   failures         one per pair, first matching: the status name when status != kOk; "missed_overlap" when the
+//                    oracle overlaps (gap_o < -kOverlapFloor d) and the method says apart (gap > 0);
+//                    "normal_off" when the normal error > kNormalOff; "gap_off" when the gap error > kGapOff.
+//   points_mean      mean contact point count over the kOk pairs.
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <fstream>
+#include <iomanip>
+#include <iostream>
+#include <limits>
+#include <map>
+#include <memory>
+#include <optional>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+
+#include "app/command.h"
+#include "app/contact_cases.h"
+#include "reference/contact_method.h"
+
+namespace {
+
+using crush::app::ContactCaseSet;
+using crush::app::ContactPairCase;
+namespace tol = crush::app::contact_case_tol;
+
+// Passes over the whole set; the median per pair rejects a pass disturbed by the other core's load.
+constexpr int kTimingRepeats = 3;
+// Failure thresholds: a normal off by more than this angle (rad), a relative gap error above this ratio.
+constexpr double kNormalOff = 0.1;
+constexpr double kGapOff = 0.1;
+
+struct ContactCheckOptions {
+  int pairs = 50;
+  std::uint64_t seed = 1;
+  int vertices = 30;
+  std::vector<double> half_axes{1.0, 0.9, 0.85};
+  std::string json_file;
+  std::vector<std::string> methods;
+};
+
+struct CaseSummary {
+  double ns_per_pair = 0.0;
+  std::optional<double> normal_p50, normal_p99, gap_p50, gap_p99, points_mean;
+  int failures = 0;
+  std::map<std::string, int> failures_by_status;
+};
+
+std::optional<double> percentile(std::vector<double> v, double q) {
+  if (v.empty()) return std::nullopt;
+  std::sort(v.begin(), v.end());
+  auto rank = static_cast<std::size_t>(std::ceil(q * static_cast<double>(v.size())));
+  rank = std::clamp<std::size_t>(rank, 1, v.size());
+  return v[rank - 1];
+}
+
+double median(std::vector<double> v) { return *percentile(std::move(v), 0.5); }
+
+double normal_angle(const crush::Vec3& n, const crush::Vec3& m) { return std::atan2(n.cross(m).norm(), n.dot(m)); }
+
+CaseSummary run_case(const crush::ref::ContactMethod& method, const ContactCaseSet& set) {
+  using clock = std::chrono::steady_clock;
+  const std::size_t n = set.pairs.size();
+  std::vector<std::unique_ptr<crush::ref::PreparedShape>> prep_a, prep_b;
+  for (const ContactPairCase& p : set.pairs) {
+    prep_a.push_back(method.prepare(p.a));
+    prep_b.push_back(method.prepare(p.b));
+  }
+  std::vector<std::vector<double>> ns(n);
+  std::vector<crush::ContactResult> results(n);
+  for (int rep = 0; rep < kTimingRepeats; ++rep)
+    for (std::size_t i = 0; i < n; ++i) {
+      const ContactPairCase& p = set.pairs[i];
+      std::unique_ptr<crush::ref::PairCache> cache;
+      if (p.has_previous) {
+        cache = method.make_cache();
+        if (cache) method.query(*prep_a[i], p.prev_pose_a, *prep_b[i], p.prev_pose_b, cache.get());
+      }
+      const auto t0 = clock::now();
+      const crush::ContactResult r = method.query(*prep_a[i], p.pose_a, *prep_b[i], p.pose_b, cache.get());
+      const auto t1 = clock::now();
+      ns[i].push_back(static_cast<double>(std::chrono::duration_cast<std::chrono::nanoseconds>(t1 - t0).count()));
+      results[i] = r;
+    }
+
+  CaseSummary s;
+  std::vector<double> per_pair_ns, normal_err, gap_err, points;
+  for (std::size_t i = 0; i < n; ++i) {
+    per_pair_ns.push_back(median(ns[i]));
+    const ContactPairCase& p = set.pairs[i];
+    const crush::ContactResult& r = results[i];
+    if (r.status != crush::ContactStatus::kOk) {
+      ++s.failures;
+      ++s.failures_by_status[crush::to_string(r.status)];
+      continue;
+    }
+    points.push_back(static_cast<double>(r.point_count));
+    const bool gap_measured = std::isfinite(r.gap);
+    std::optional<double> nerr, gerr;
+    if (gap_measured || r.point_count > 0) {
+      nerr = normal_angle(r.normal, p.oracle.normal);
+      normal_err.push_back(*nerr);
+    }
+    if (gap_measured) {
+      const double diff = std::abs(r.gap - p.oracle.gap);
+      gerr = set.absolute_gap_error ? diff / p.d
+                                    : diff / std::max(std::abs(p.oracle.gap), tol::kGapErrorFloor * p.d);
+      gap_err.push_back(*gerr);
+    }
+    const bool oracle_overlaps = p.oracle.gap < -tol::kOverlapFloor * p.d;
+    const char* failure = nullptr;
+    if (oracle_overlaps && r.gap > 0.0)
+      failure = "missed_overlap";
+    else if (nerr && *nerr > kNormalOff)
+      failure = "normal_off";
+    else if (gerr && *gerr > kGapOff)
+      failure = "gap_off";
+    if (failure) {
+      ++s.failures;
+      ++s.failures_by_status[failure];
+    }
+  }
+  s.ns_per_pair = median(per_pair_ns);
+  s.normal_p50 = percentile(normal_err, 0.5);
+  s.normal_p99 = percentile(normal_err, 0.99);
+  s.gap_p50 = percentile(gap_err, 0.5);
+  s.gap_p99 = percentile(gap_err, 0.99);
+  if (!points.empty()) {
+    double sum = 0.0;
+    for (double x : points) sum += x;
+    s.points_mean = sum / static_cast<double>(points.size());
+  }
+  return s;
+}
+
+nlohmann::ordered_json num(const std::optional<double>& x) {
+  return x ? nlohmann::ordered_json(*x) : nlohmann::ordered_json(nullptr);
+}
+
+std::string cell(const std::optional<double>& x, int precision) {
+  if (!x) return "-";
+  std::ostringstream s;
+  s << std::setprecision(precision) << *x;
+  return s.str();
+}
+
+int run_contact_check(const ContactCheckOptions& o) {
+  using namespace crush;
+  if (o.half_axes.size() != 3) throw app::UsageError("--half-axes needs three values a,b,c");
+  const Vec3 axes(o.half_axes[0], o.half_axes[1], o.half_axes[2]);
+  for (int k = 0; k < 3; ++k)
+    if (!std::isfinite(axes[k]) || !(axes[k] > 0.0)) {
+      std::ostringstream msg;
+      msg << "--half-axes value " << o.half_axes[static_cast<std::size_t>(k)] << " must be a positive finite number";
+      throw app::UsageError(msg.str());
+    }
+  const std::vector<std::string> all = ref::contact_method_names();
+  const std::vector<std::string> names = o.methods.empty() ? all : o.methods;
+  std::vector<std::unique_ptr<ref::ContactMethod>> methods;
+  for (const std::string& name : names) {
+    auto m = ref::make_contact_method(name);
+    if (!m) {
+      std::string valid;
+      for (const auto& v : all) valid += (valid.empty() ? "" : ", ") + v;
+      throw app::UsageError("unknown method '" + name + "' (methods: " + valid + ")");
+    }
+    methods.push_back(std::move(m));
+  }
+
+  // Opened before the (long) run so that an unwritable path fails at once.
+  std::ofstream json_out;
+  if (!o.json_file.empty()) {
+    json_out.open(o.json_file);
+    if (!json_out) throw app::UsageError("cannot write " + o.json_file);
+  }
+
+  app::ContactCaseOptions copt;
+  copt.pairs = o.pairs;
+  copt.seed = o.seed;
+  copt.vertices = o.vertices;
+  copt.half_axes = axes;
+  std::vector<ContactCaseSet> cases;
+  std::string why;
+  if (app::make_contact_cases(copt, cases, why) != app::CaseStatus::kOk)
+    throw app::UsageError("could not build the pairs: " + why);
+  const std::uint64_t hash = app::pair_geometry_hash(cases);
+
+  nlohmann::ordered_json j;
+  j["methods"] = nlohmann::ordered_json::object();
+  std::ostringstream table;
+  table << "contact-check: " << o.pairs << " pairs per case, seed " << o.seed << ", " << o.vertices
+        << " vertices, pair hash " << std::hex << std::setw(16) << std::setfill('0') << hash << std::dec
+        << std::setfill(' ') << "\n";
+  table << "ns: median per pair; normal error in rad; gap error relative (touching: absolute / d); '-' = not applicable\n";
+  std::map<std::string, std::map<std::string, CaseSummary>> by_case;
+  for (const auto& m : methods) {
+    nlohmann::ordered_json jm;
+    for (const ContactCaseSet& set : cases) {
+      const CaseSummary s = run_case(*m, set);
+      by_case[set.name][m->name()] = s;
+      nlohmann::ordered_json fs = nlohmann::ordered_json::object();
+      for (const auto& [k, v] : s.failures_by_status) fs[k] = v;
+      jm["cases"][set.name] = {{"ns_per_pair", s.ns_per_pair},
+                               {"normal_err_p50", num(s.normal_p50)},
+                               {"normal_err_p99", num(s.normal_p99)},
+                               {"gap_err_p50", num(s.gap_p50)},
+                               {"gap_err_p99", num(s.gap_p99)},
+                               {"failures", s.failures},
+                               {"failures_by_status", fs},
+                               {"points_mean", num(s.points_mean)}};
+    }
+    j["methods"][m->name()] = jm;
+  }
+  j["pairs"] = o.pairs;
+  j["seed"] = o.seed;
+  j["vertices"] = o.vertices;
+
+  if (!o.json_file.empty()) {
+    json_out << std::setprecision(17) << j.dump(2) << "\n";
+    json_out.close();
+    if (!json_out) throw app::UsageError("cannot write " + o.json_file);
+    std::cout << "contact-check: wrote " << o.json_file << " (pair hash " << std::hex << std::setw(16)
+              << std::setfill('0') << hash << std::dec << ")\n";
+    return app::kExitOk;
+  }
+  for (const ContactCaseSet& set : cases) {
+    double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+    for (const ContactPairCase& p : set.pairs) {
+      lo = std::min(lo, p.oracle.gap / p.d);
+      hi = std::max(hi, p.oracle.gap / p.d);
+    }
+    table << "\n[" << set.name << "]  oracle gap / d in [" << std::setprecision(6) << lo << ", " << hi << "]\n";
+    table << std::left << std::setw(16) << "method" << std::right << std::setw(11) << "ns/pair" << std::setw(11)
+          << "n_err_p50" << std::setw(11) << "n_err_p99" << std::setw(11) << "g_err_p50" << std::setw(11)
+          << "g_err_p99" << std::setw(8) << "points" << "  failures\n";
+    for (const auto& m : methods) {
+      const CaseSummary& s = by_case[set.name][m->name()];
+      std::string fails = std::to_string(s.failures);
+      for (const auto& [k, v] : s.failures_by_status) fails += " " + k + "=" + std::to_string(v);
+      table << std::left << std::setw(16) << m->name() << std::right << std::setw(11)
+            << cell(s.ns_per_pair, 6) << std::setw(11) << cell(s.normal_p50, 3) << std::setw(11)
+            << cell(s.normal_p99, 3) << std::setw(11) << cell(s.gap_p50, 3) << std::setw(11) << cell(s.gap_p99, 3)
+            << std::setw(8) << cell(s.points_mean, 3) << "  " << fails << "\n";
+    }
+  }
+  std::cout << table.str();
+  return app::kExitOk;
+}
+
+const bool registered = crush::app::register_command(
+    {"contact-check", "Time every narrow-phase method on random and hard grain pairs against the exact oracle",
+     [](CLI::App& sub) {
+       auto o = std::make_shared<ContactCheckOptions>();
+       sub.add_option("--pairs", o->pairs, "pairs per case (>= 1)")->check(CLI::Range(1, 1000000));
+       sub.add_option("--seed", o->seed, "random seed");
+       sub.add_option("--vertices", o->vertices, "vertices of each random grain (>= 4)")
+           ->check(CLI::Range(4, 100000));
+       sub.add_option("--half-axes", o->half_axes, "ellipsoid half-axes a,b,c")->delimiter(',')->expected(3);
+       sub.add_option("--json", o->json_file, "write the results as JSON to this file");
+       sub.add_option("--methods", o->methods, "comma-separated method names (default: all)")->delimiter(',');
+       return [o]() { return run_contact_check(*o); };
+     }});
+
+}  // namespace

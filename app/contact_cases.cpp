@@ -1,0 +1,333 @@
+#include "app/contact_cases.h"
+
+#include <cmath>
+#include <cstring>
+#include <sstream>
+
+#include "reference/oracle.h"
+#include "solver/common/rng.h"
+#include "solver/geometry/hull.h"
+#include "solver/geometry/mass_properties.h"
+#include "solver/geometry/random_grain.h"
+
+namespace crush::app {
+
+namespace {
+
+namespace tol = contact_case_tol;
+
+// random_grain can return a degenerate hull for very few vertices; a fresh draw is taken this many times.
+constexpr int kGrainAttempts = 16;
+constexpr double kPi = 3.14159265358979323846;
+
+// sin and cos of a small angle by their Taylor series (|x| < 0.1 here): + and * only, so the same bits on every
+// platform (libm's last bits vary, see solver/common/rng.h).
+void small_sin_cos(double x, double& s, double& c) {
+  s = 0.0;
+  c = 0.0;
+  double term_s = x, term_c = 1.0;
+  for (int k = 0; k < 10; ++k) {
+    s += term_s;
+    c += term_c;
+    term_s *= -x * x / static_cast<double>((2 * k + 2) * (2 * k + 3));
+    term_c *= -x * x / static_cast<double>((2 * k + 1) * (2 * k + 2));
+  }
+}
+
+Quat axis_angle_small(const Vec3& unit_axis, double angle_rad) {
+  double s = 0.0, c = 1.0;
+  small_sin_cos(0.5 * angle_rad, s, c);
+  return Quat(c, s * unit_axis.x(), s * unit_axis.y(), s * unit_axis.z()).normalized();
+}
+
+// 45 degrees about a unit axis, from half-angle identities (sqrt only).
+Quat rotation_45(const Vec3& unit_axis) {
+  const double c = std::sqrt(0.5 * (1.0 + std::sqrt(0.5)));   // cos 22.5 deg
+  const double s = std::sqrt(0.5 * (1.0 - std::sqrt(0.5)));   // sin 22.5 deg
+  return Quat(c, s * unit_axis.x(), s * unit_axis.y(), s * unit_axis.z());
+}
+
+bool make_box(const Vec3& half, ConvexPolyhedron& out) {
+  std::vector<Vec3> corners;
+  for (int i = 0; i < 8; ++i)
+    corners.emplace_back((i & 1) ? half.x() : -half.x(), (i & 2) ? half.y() : -half.y(), (i & 4) ? half.z() : -half.z());
+  HullResult h = convex_hull(corners);
+  if (h.status != GeometryStatus::kOk) return false;
+  out = std::move(h.polyhedron);
+  return true;
+}
+
+bool draw_grain(Rng& rng, int vertices, const Vec3& half_axes, ConvexPolyhedron& out) {
+  for (int attempt = 0; attempt < kGrainAttempts; ++attempt) {
+    HullResult h = random_grain(rng, vertices, half_axes);
+    if (h.status == GeometryStatus::kOk) {
+      out = std::move(h.polyhedron);
+      return true;
+    }
+  }
+  return false;
+}
+
+// A lateral offset (x, y uniform in [-half, half)) at height z; x is drawn before y (argument evaluation order
+// is unspecified in C++, so the draws are sequenced here).
+Vec3 lateral(Rng& rng, double half, double z) {
+  const double x = rng.uniform(-half, half);
+  const double y = rng.uniform(-half, half);
+  return Vec3(x, y, z);
+}
+
+double diameter(const ConvexPolyhedron& p) { return measure_grain(p).circumscribed_diameter; }
+
+// B's translation t * u with the oracle's signed gap equal to `target` (within kTargetSlack * scale).
+// The signed distance of a convex set is convex along a line, so {t : gap(t) <= target} is one interval that
+// contains t = 0 when the centres' overlap is deeper than the target: the crossing for t > 0 is unique and
+// Illinois regula falsi on the bracket [0, t_far] finds it (the gap is piecewise linear inside, smooth outside).
+// t is the distance of the centroids: at t = 0 they coincide, a point inside both bodies (a grain of few
+// vertices need not contain its body-frame origin, the ellipsoid centre).
+CaseStatus place_at_gap(ContactPairCase& p, const Vec3& u, double target, double scale, double t_far) {
+  const Vec3 centroid_a = p.pose_a.apply(measure_grain(p.a).mass.centroid);
+  const Vec3 centroid_b_offset = p.pose_b.rotation * measure_grain(p.b).mass.centroid;
+  auto gap_at = [&](double t, ContactResult& r) {
+    p.pose_b.translation = centroid_a - centroid_b_offset + t * u;
+    r = ref::oracle_contact(p.a, p.pose_a, p.b, p.pose_b);
+    return r.gap - target;
+  };
+  ContactResult ra, rb, rc;
+  double a = 0.0, b = t_far;
+  double fa = gap_at(a, ra), fb = gap_at(b, rb);
+  if (ra.status != ContactStatus::kOk || rb.status != ContactStatus::kOk) return CaseStatus::kOracleFailed;
+  if (!(fa < 0.0) || !(fb > 0.0)) return CaseStatus::kSearchFailed;
+  int side = 0;
+  for (int step = 0; step < tol::kMaxSearchSteps; ++step) {
+    double c = (a * fb - b * fa) / (fb - fa);
+    if (!(c > a && c < b)) c = 0.5 * (a + b);
+    const double fc = gap_at(c, rc);
+    if (rc.status != ContactStatus::kOk) return CaseStatus::kOracleFailed;
+    if (std::abs(fc) <= tol::kTargetSlack * scale) {
+      p.oracle = rc;
+      return CaseStatus::kOk;
+    }
+    if (fc > 0.0) {
+      b = c;
+      fb = fc;
+      if (side == -1) fa *= 0.5;
+      side = -1;
+    } else {
+      a = c;
+      fa = fc;
+      if (side == +1) fb *= 0.5;
+      side = +1;
+    }
+  }
+  return CaseStatus::kSearchFailed;
+}
+
+CaseStatus finish_with_oracle(ContactPairCase& p) {
+  p.oracle = ref::oracle_contact(p.a, p.pose_a, p.b, p.pose_b);
+  return p.oracle.status == ContactStatus::kOk ? CaseStatus::kOk : CaseStatus::kOracleFailed;
+}
+
+// Random grain pair at a target gap (fraction of A's d, or of B's d when b_scale < 1 for size_ratio).
+CaseStatus random_pair(Rng& rng, const ContactCaseOptions& opt, double target_fraction, double b_scale,
+                       ContactPairCase& p) {
+  if (!draw_grain(rng, opt.vertices, opt.half_axes, p.a)) return CaseStatus::kGrainFailed;
+  if (!draw_grain(rng, opt.vertices, b_scale * opt.half_axes, p.b)) return CaseStatus::kGrainFailed;
+  p.d = diameter(p.a);
+  const double d_b = diameter(p.b);
+  p.pose_a.rotation = rng.rotation();
+  p.pose_a.translation = Vec3::Zero();
+  p.pose_b.rotation = rng.rotation();
+  const Vec3 u = rng.unit_vector();
+  const double scale = b_scale < 1.0 ? d_b : p.d;
+  // Centroids 2 (d_A + d_B) apart: every vertex lies within d of its centroid, so the pair is apart.
+  return place_at_gap(p, u, target_fraction * scale, scale, 2.0 * (p.d + d_b));
+}
+
+// A hard cube case in a local frame (A's pose identity-rotated at the origin), then the whole pair rotated by a
+// random rotation so that no method profits from axis alignment.
+CaseStatus rotate_pair_and_finish(Rng& rng, ContactPairCase& p) {
+  const Quat r = rng.rotation();
+  p.pose_a.rotation = r * p.pose_a.rotation;
+  p.pose_a.translation = r * p.pose_a.translation;
+  p.pose_b.rotation = r * p.pose_b.rotation;
+  p.pose_b.translation = r * p.pose_b.translation;
+  p.d = diameter(p.a);
+  return finish_with_oracle(p);
+}
+
+}  // namespace
+
+const char* to_string(CaseStatus s) {
+  switch (s) {
+    case CaseStatus::kOk: return "ok";
+    case CaseStatus::kGrainFailed: return "grain_failed";
+    case CaseStatus::kSearchFailed: return "search_failed";
+    case CaseStatus::kOracleFailed: return "oracle_failed";
+  }
+  return "unknown";
+}
+
+std::vector<std::string> contact_case_names() {
+  return {"separated", "shallow", "deep", "face_face", "touching", "edge_edge",
+          "edge_face", "sliver",  "size_ratio", "far", "warm"};
+}
+
+CaseStatus make_contact_cases(const ContactCaseOptions& opt, std::vector<ContactCaseSet>& out, std::string& message) {
+  out.clear();
+  ConvexPolyhedron cube;
+  if (!make_box(Vec3(0.5, 0.5, 0.5), cube)) {
+    message = "could not build the unit cube";
+    return CaseStatus::kGrainFailed;
+  }
+  const double cube_d = diameter(cube);
+  const double h45 = std::sqrt(0.5);   // half-diagonal of a unit square: a 45-degree cube's edge height
+  ConvexPolyhedron sliver_box;
+  const double sliver_t = tol::kSliverThickness * cube_d;
+  if (!make_box(Vec3(0.25, 0.25, 0.5 * sliver_t), sliver_box)) {
+    message = "could not build the sliver box";
+    return CaseStatus::kGrainFailed;
+  }
+
+  const auto cube_pair = [&](ContactPairCase& p) {
+    p.a = cube;
+    p.b = cube;
+    p.pose_a = Pose{};
+    p.pose_b = Pose{};
+  };
+  const auto make = [&](const std::string& name, Rng& rng, ContactPairCase& p) -> CaseStatus {
+    if (name == "separated") {
+      return random_pair(rng, opt, tol::kSeparatedGap, 1.0, p);
+    }
+    if (name == "shallow") {
+      return random_pair(rng, opt, tol::kShallowGap, 1.0, p);
+    }
+    if (name == "deep") {
+      return random_pair(rng, opt, tol::kDeepGap, 1.0, p);
+    }
+    // Parallel faces, B on top of A, lateral offset up to 40% of the edge (the overlap stays the minimum push).
+    if (name == "face_face") {
+      cube_pair(p);
+      p.pose_b.translation = lateral(rng, 0.4, 1.0 - tol::kCubeOverlap);
+      return rotate_pair_and_finish(rng, p);
+    }
+    if (name == "touching") {
+      cube_pair(p);
+      p.pose_b.translation = lateral(rng, 0.4, 1.0);
+      return rotate_pair_and_finish(rng, p);
+    }
+    // A's top edge along x (45 degrees about x), B's bottom edge along y (45 degrees about y): crossing edges.
+    if (name == "edge_edge") {
+      cube_pair(p);
+      p.pose_a.rotation = rotation_45(Vec3::UnitX());
+      p.pose_b.rotation = rotation_45(Vec3::UnitY());
+      p.pose_b.translation = lateral(rng, 0.2, 2.0 * h45 - tol::kCubeOverlap);
+      return rotate_pair_and_finish(rng, p);
+    }
+    // B rotated 45 degrees about x: its bottom edge (along x) pressed into A's top face.
+    if (name == "edge_face") {
+      cube_pair(p);
+      p.pose_b.rotation = rotation_45(Vec3::UnitX());
+      p.pose_b.translation = lateral(rng, 0.2, 0.5 + h45 - tol::kCubeOverlap);
+      return rotate_pair_and_finish(rng, p);
+    }
+    if (name == "sliver") {
+      p.a = cube;
+      p.b = sliver_box;
+      p.pose_a = Pose{};
+      p.pose_b = Pose{};
+      p.pose_b.translation = lateral(rng, 0.2, 0.5 + 0.5 * sliver_t - tol::kSliverOverlap * cube_d);
+      return rotate_pair_and_finish(rng, p);
+    }
+    if (name == "size_ratio") {
+      return random_pair(rng, opt, -tol::kSizeRatioOverlap, 1.0 / tol::kSizeRatio, p);
+    }
+
+      return CaseStatus::kSearchFailed;
+  };
+  const std::vector<std::string> generated = {"separated", "shallow", "deep", "face_face", "touching",
+                                               "edge_edge", "edge_face", "sliver", "size_ratio"};
+  std::ostringstream why;
+  const std::uint64_t golden = 0x9E3779B97F4A7C15ULL;   // decorrelates the per-case seeds
+  std::uint64_t case_index = 0;
+  for (const std::string& name : generated) {
+    ++case_index;
+    Rng rng(opt.seed ^ (golden * case_index));
+    ContactCaseSet set;
+    set.name = name;
+    set.absolute_gap_error = name == "touching";
+    for (int i = 0; i < opt.pairs; ++i) {
+      ContactPairCase p;
+      const CaseStatus s = make(name, rng, p);
+      if (s != CaseStatus::kOk) {
+        why << "case " << name << ", pair " << i << ": " << to_string(s);
+        message = why.str();
+        return s;
+      }
+      set.pairs.push_back(std::move(p));
+    }
+    out.push_back(std::move(set));
+  }
+
+  // far and warm start from the shallow pairs.
+  const ContactCaseSet& shallow = out[1];
+  ContactCaseSet far{"far", false, {}};
+  ContactCaseSet warm{"warm", false, {}};
+  Rng far_rng(opt.seed ^ (golden * ++case_index));
+  Rng warm_rng(opt.seed ^ (golden * ++case_index));
+  for (std::size_t i = 0; i < shallow.pairs.size(); ++i) {
+    ContactPairCase f = shallow.pairs[i];
+    const Vec3 shift = tol::kFarDistance * f.d * far_rng.unit_vector();
+    f.pose_a.translation += shift;
+    f.pose_b.translation += shift;
+    ContactPairCase w = shallow.pairs[i];
+    w.has_previous = true;
+    w.prev_pose_a = w.pose_a;
+    w.prev_pose_b = w.pose_b;
+    const Vec3 axis = warm_rng.unit_vector();
+    w.pose_b.rotation = (axis_angle_small(axis, tol::kWarmRotationDeg * kPi / 180.0) * w.pose_b.rotation).normalized();
+    w.pose_b.translation += tol::kWarmTranslation * w.d * warm_rng.unit_vector();
+    if (finish_with_oracle(f) != CaseStatus::kOk || finish_with_oracle(w) != CaseStatus::kOk) {
+      why << "case far/warm, pair " << i << ": oracle failed";
+      message = why.str();
+      return CaseStatus::kOracleFailed;
+    }
+    far.pairs.push_back(std::move(f));
+    warm.pairs.push_back(std::move(w));
+  }
+  out.push_back(std::move(far));
+  out.push_back(std::move(warm));
+  return CaseStatus::kOk;
+}
+
+namespace {
+void hash_bytes(std::uint64_t& h, const void* data, std::size_t n) {
+  const auto* bytes = static_cast<const unsigned char*>(data);
+  for (std::size_t k = 0; k < n; ++k) {
+    h ^= bytes[k];
+    h *= 0x100000001B3ULL;
+  }
+}
+void hash_double(std::uint64_t& h, double x) { hash_bytes(h, &x, sizeof x); }
+void hash_pose(std::uint64_t& h, const Pose& p) {
+  for (int k = 0; k < 4; ++k) hash_double(h, p.rotation.coeffs()[k]);
+  for (int k = 0; k < 3; ++k) hash_double(h, p.translation[k]);
+}
+}  // namespace
+
+std::uint64_t pair_geometry_hash(const std::vector<ContactCaseSet>& cases) {
+  std::uint64_t h = 0xCBF29CE484222325ULL;
+  for (const ContactCaseSet& c : cases)
+    for (const ContactPairCase& p : c.pairs) {
+      for (const Vec3& v : p.a.vertices())
+        for (int k = 0; k < 3; ++k) hash_double(h, v[k]);
+      for (const Vec3& v : p.b.vertices())
+        for (int k = 0; k < 3; ++k) hash_double(h, v[k]);
+      hash_pose(h, p.pose_a);
+      hash_pose(h, p.pose_b);
+      hash_double(h, p.oracle.gap);
+      for (int k = 0; k < 3; ++k) hash_double(h, p.oracle.normal[k]);
+    }
+  return h;
+}
+
+}  // namespace crush::app
