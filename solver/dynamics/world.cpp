@@ -496,17 +496,8 @@ FrictionContactProblem World::last_problem() const {
   Eigen::VectorXd u(3 * m);
   for (int i = 0; i < m; ++i) {
     const Contact& c = contacts_[static_cast<std::size_t>(i)];
-    // Velocities after the step are the bodies' current ones; positions moved, but the lever arms
-    // are the step's. Recompute u with the stored lever arms.
-    const Body& b = bodies_[static_cast<std::size_t>(c.b)];
-    Vec3 uw = b.velocity + b.angular_velocity.cross(c.r_b);
-    if (!is_wall(c.a)) {
-      const Body& a = bodies_[static_cast<std::size_t>(c.a)];
-      uw -= a.velocity + a.angular_velocity.cross(c.r_a);
-    } else if (c.a == kTopPlate) {
-      uw -= Vec3(0, 0, top_v_);
-    }
-    Vec3 ul = c.frame.transpose() * uw;
+    // The bodies' velocities are the end-of-step ones; the stored lever arms are the step's.
+    Vec3 ul = relative_velocity_local(c);
     ul.x() += c.bias;
     u.segment<3>(3 * i) = ul;
   }

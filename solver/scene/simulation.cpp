@@ -271,16 +271,19 @@ void Simulation::start_loading() {
     for (const Vec3& v : b.shape->vertices()) top = std::max(top, b.pose.apply(v).z());
   const double z = scene_.loading.h0_m > 0.0 ? world_.walls().bottom_z + scene_.loading.h0_m : top + scene_.loading.gap_m;
   plate_start_height_ = z;
+  world_.set_top_plate(configure_loading_walls(), z);
+}
+
+TopPlateMode Simulation::configure_loading_walls() {
   WallParams& w = world_.mutable_walls();
   if (scene_.loading.mode == LoadingMode::kForce) {
     // F(t) = F_dot (t - t_start) + offset, downward.
     w.top_force_rate = scene_.loading.rate;
     w.top_force_offset = scene_.loading.force_offset_N - scene_.loading.rate * load_start_time_;
-    world_.set_top_plate(TopPlateMode::kForce, z);
-  } else {
-    w.top_rate = scene_.loading.rate;
-    world_.set_top_plate(TopPlateMode::kDisplacement, z);
+    return TopPlateMode::kForce;
   }
+  w.top_rate = scene_.loading.rate;
+  return TopPlateMode::kDisplacement;
 }
 
 SimulationStepInfo Simulation::step() {
@@ -453,15 +456,7 @@ void Simulation::restore(const State& s, const World::State& ws, std::vector<Bod
     break;
   }
   if (phase_ != Phase::kDeposition && scene_.loading.mode != LoadingMode::kNone) {
-    WallParams& w = world_.mutable_walls();
-    if (scene_.loading.mode == LoadingMode::kForce) {
-      w.top_force_rate = scene_.loading.rate;
-      w.top_force_offset = scene_.loading.force_offset_N - scene_.loading.rate * load_start_time_;
-      w.top_mode = TopPlateMode::kForce;
-    } else {
-      w.top_rate = scene_.loading.rate;
-      w.top_mode = TopPlateMode::kDisplacement;
-    }
+    world_.mutable_walls().top_mode = configure_loading_walls();
   }
   world_.restore(ws, std::move(bodies));
   // Grain states: rebuilt from the bodies; random_pf samples come from the bodies (kept in checkpoints).

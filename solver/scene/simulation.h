@@ -114,6 +114,8 @@ class Simulation {
  private:
   Simulation(const Scene& scene, World world);
   void start_loading();
+  // Sets the walls' loading parameters (rate, force ramp from load_start_time_) and returns the plate mode.
+  TopPlateMode configure_loading_walls();
   int apply_breakage(const StepStats& stats, SimulationStepInfo& info);
   void check_stop();
   GrainState& grain_state(const Body& b);
