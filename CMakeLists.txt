@@ -30,6 +30,8 @@ set(CRUSHBENCH_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor -Wo
 if(CRUSHBENCH_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
+  # Tests too slow under the sanitizers (whole-scene runs of a minute in Release) skip themselves.
+  add_compile_definitions(CRUSHBENCH_SANITIZED=1)
 endif()
 
 # ---------------------------------------------------------------- dependencies (all Debian packages)
@@ -101,6 +103,16 @@ if(CRUSHBENCH_APP)
   target_link_libraries(crushbench PRIVATE crush_io crush_reference crush_validation crush_solver
                         CLI11::CLI11 nlohmann_json::nlohmann_json)
 endif()
+
+# --- MPI (ensemble) ---
+# Debian's Open MPI (libopenmpi-dev, openmpi-bin). app/io/ensemble_runner.cpp calls MPI, but only when the
+# process was started by mpirun (plain runs never call MPI_Init), so every crush_io user links it.
+find_package(MPI REQUIRED COMPONENTS CXX)
+target_link_libraries(crush_io PUBLIC MPI::MPI_CXX)
+if(CRUSHBENCH_APP)
+  target_link_libraries(crushbench PRIVATE MPI::MPI_CXX)
+endif()
+# --- end MPI (ensemble) ---
 
 if(CRUSHBENCH_BENCHMARKS)
   find_package(benchmark REQUIRED)

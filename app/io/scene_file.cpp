@@ -41,6 +41,9 @@
 //   deposition.max_time                 number          finite and >= 0
 //   deposition.kinetic_energy_per_grain number          finite and >= 0
 //   deposition.settle_steps             integer         >= 1
+//   deposition.dt                       number          finite and >= 0 (0 = time.dt)
+//   deposition.gs_tolerance             number          finite and >= 0 (0 = solver.gs_tolerance)
+//   deposition.gs_max_iterations        integer         >= 0 (0 = solver.gs_max_iterations)
 //   breakage.enabled                    boolean
 //   breakage.rule                       string          one of breakage_rule_names()
 //   breakage.sigma_C/_T/_S, breakage.d0 number          finite and > 0
@@ -510,6 +513,10 @@ std::vector<Key> make_keys() {
   keys.push_back(number_key("deposition.kinetic_energy_per_grain", CRUSH_ACC(deposition.kinetic_energy_per_grain),
                             Range::kNonNegative));
   keys.push_back(integer_key("deposition.settle_steps", CRUSH_ACC(deposition.settle_steps), 1, INT_MAX, ">= 1"));
+  keys.push_back(number_key("deposition.dt", CRUSH_ACC(deposition.dt), Range::kNonNegative));
+  keys.push_back(number_key("deposition.gs_tolerance", CRUSH_ACC(deposition.gs_tolerance), Range::kNonNegative));
+  keys.push_back(integer_key("deposition.gs_max_iterations", CRUSH_ACC(deposition.gs_max_iterations), 0, INT_MAX,
+                             ">= 0 (0 = solver.gs_max_iterations)"));
   // [breakage]
   keys.push_back(bool_key("breakage.enabled", CRUSH_ACC(breakage.enabled)));
   {

@@ -197,6 +197,12 @@ nlohmann::json make_summary(const Simulation& sim, const SummaryInfo& info) {
                  {"refused_splits", refused},
                  {"removed_grains", k.removed_grains},
                  {"fracture_area_m2", jd(sim.fracture_area())}};
+  if (const PackingFraction pf = packing_fraction(w); pf.valid) {
+    j["packing_fraction"] = {{"overall", jd(pf.overall)}, {"bulk", jd(pf.bulk)}, {"bed_height_m", jd(pf.bed_height_m)},
+                             {"cut_failures", pf.cut_failures}};
+  } else {
+    j["packing_fraction"] = nullptr;
+  }
   if (const auto& fb = sim.first_break()) {
     j["first_break"] = {{"time_s", jd(fb->time_s)},       {"step", fb->step},
                         {"top_force_N", jd(fb->top_force_N)}, {"sigma_zz_Pa", jd(fb->sigma_zz_Pa)},

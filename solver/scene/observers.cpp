@@ -2,8 +2,12 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <map>
 #include <set>
+
+#include "solver/geometry/mass_properties.h"
+#include "solver/geometry/plane_split.h"
 
 namespace crush {
 
@@ -70,6 +74,52 @@ std::vector<ContactPairRecord> contact_pairs(const World& world, bool active_onl
     if (w > 0.0) r.point /= w;
     out.push_back(r);
   }
+  return out;
+}
+
+PackingFraction packing_fraction(const World& world) {
+  PackingFraction out;
+  const WallParams& walls = world.walls();
+  if (!walls.cylinder || !walls.bottom_plate || world.bodies().empty()) return out;
+  double top = -std::numeric_limits<double>::infinity(), total = 0.0;
+  for (const Body& b : world.bodies()) {
+    const Mat3 r = b.rotation();
+    for (const Vec3& v : b.shape->vertices()) top = std::max(top, (r * v + b.pose.translation).z());
+    total += b.volume;
+  }
+  const double h = top - walls.bottom_z;
+  if (!(h > 0.0)) return out;
+  constexpr double kPi = 3.14159265358979323846;
+  const double area = kPi * walls.cylinder_radius * walls.cylinder_radius;
+  const double cut_z = walls.bottom_z + 0.5 * h;
+  double below = 0.0;
+  for (const Body& b : world.bodies()) {
+    const Mat3 r = b.rotation();
+    double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+    for (const Vec3& v : b.shape->vertices()) {
+      const double z = (r * v + b.pose.translation).z();
+      lo = std::min(lo, z);
+      hi = std::max(hi, z);
+    }
+    if (hi <= cut_z) {
+      below += b.volume;
+    } else if (lo < cut_z) {
+      // The plane z = cut_z in the body frame: normal R^T e_z through R^T (p - t).
+      const Vec3 n_body = r.transpose() * Vec3::UnitZ();
+      const Vec3 p_body = r.transpose() * (Vec3(b.pose.translation.x(), b.pose.translation.y(), cut_z) - b.pose.translation);
+      const SplitResult sr = split_by_plane(*b.shape, n_body, p_body);
+      if (sr.status == SplitStatus::kOk) {
+        below += compute_mass_properties(sr.below).volume;
+      } else {
+        ++out.cut_failures;
+        if (b.pose.translation.z() < cut_z) below += b.volume;
+      }
+    }
+  }
+  out.valid = true;
+  out.bed_height_m = h;
+  out.overall = total / (area * h);
+  out.bulk = below / (area * 0.5 * h);
   return out;
 }
 

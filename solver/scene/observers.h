@@ -32,6 +32,19 @@ struct ContactPairRecord {
 std::vector<FragmentRecord> fragment_table(const World& world);
 std::vector<ContactPairRecord> contact_pairs(const World& world, bool active_only = true);
 
+// Packing fraction of the grains in the cylinder (needs the cylinder wall and the bottom plate).
+// overall = sum V / (pi R^2 H) with H the height of the highest vertex above the bottom plate (the rough
+// top surface counts as empty space, so this is a lower bound); bulk = the grain volume below mid-height
+// H/2 (grains cut there exactly by the plane split) over pi R^2 H/2, away from the free surface.
+struct PackingFraction {
+  bool valid = false;           // false: no cylinder, no bottom plate, or no grains
+  double overall = 0.0;
+  double bulk = 0.0;
+  double bed_height_m = 0.0;    // H
+  int cut_failures = 0;         // grains straddling H/2 whose split failed (counted by their centroid side)
+};
+PackingFraction packing_fraction(const World& world);
+
 // Coordination per body index (distinct touching partners with a non-zero normal impulse, walls included).
 std::vector<int> coordination_numbers(const World& world);
 

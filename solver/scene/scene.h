@@ -81,6 +81,12 @@ struct DepositionSpec {
   double max_time = 1.0;                   // s
   double kinetic_energy_per_grain = 1e-9;  // J: settled when the mean KE per grain is below this
   int settle_steps = 50;                   // consecutive steps below the threshold
+  // The pour need not be as accurate as the loading: its own time step and Gauss-Seidel tolerance and
+  // cap (0 = the loading values time.dt, solver.gs_tolerance, solver.gs_max_iterations). What they cost
+  // in the deposited packing is measured (README, "Cheaper deposition").
+  double dt = 0.0;
+  double gs_tolerance = 0.0;
+  int gs_max_iterations = 0;
 };
 
 struct BreakageSpec {

@@ -221,6 +221,7 @@ BuildStatus Simulation::build(const Scene& scene, std::unique_ptr<Simulation>& o
     sim->sync_pf_samples();
   }
   if (!scene.deposition.enabled) sim->start_loading();
+  sim->apply_phase_solver_params();
   out = std::move(sim);
   return BuildStatus::kOk;
 }
@@ -262,8 +263,18 @@ double Simulation::applied_load() const {
   return world_.top_load(world_.time());
 }
 
+void Simulation::apply_phase_solver_params() {
+  WorldParams& p = world_.mutable_params();
+  const bool dep = phase_ == Phase::kDeposition;
+  const DepositionSpec& d = scene_.deposition;
+  p.dt = dep && d.dt > 0.0 ? d.dt : scene_.time.dt;
+  p.gs_tolerance = dep && d.gs_tolerance > 0.0 ? d.gs_tolerance : scene_.solver.gs_tolerance;
+  p.gs_max_iterations = dep && d.gs_max_iterations > 0 ? d.gs_max_iterations : scene_.solver.gs_max_iterations;
+}
+
 void Simulation::start_loading() {
   phase_ = Phase::kLoading;
+  apply_phase_solver_params();
   load_start_time_ = world_.time();
   if (scene_.loading.mode == LoadingMode::kNone) return;
   double top = -std::numeric_limits<double>::infinity();
@@ -459,6 +470,7 @@ void Simulation::restore(const State& s, const World::State& ws, std::vector<Bod
     world_.mutable_walls().top_mode = configure_loading_walls();
   }
   world_.restore(ws, std::move(bodies));
+  apply_phase_solver_params();
   // Grain states: rebuilt from the bodies; random_pf samples come from the bodies (kept in checkpoints).
   grain_states_.clear();
   breakage_rng_ = Rng(scene_.seed ^ 0x9e3779b97f4a7c15ULL);

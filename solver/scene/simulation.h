@@ -116,6 +116,8 @@ class Simulation {
   void start_loading();
   // Sets the walls' loading parameters (rate, force ramp from load_start_time_) and returns the plate mode.
   TopPlateMode configure_loading_walls();
+  // The time step and Gauss-Seidel settings of the current phase (deposition may have its own).
+  void apply_phase_solver_params();
   int apply_breakage(const StepStats& stats, SimulationStepInfo& info);
   void check_stop();
   GrainState& grain_state(const Body& b);

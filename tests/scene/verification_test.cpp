@@ -1,10 +1,12 @@
 // The verification scenes of the NSCD solver (issue: rest, incline, stack, plate compression, closed box).
 #include <cmath>
+#include <cstdio>
 
 #include <gtest/gtest.h>
 
 #include "scene/verify_util.h"
 #include "solver/breakage/grain_stress.h"
+#include "solver/scene/observers.h"
 
 namespace crush {
 namespace {
@@ -164,6 +166,30 @@ TEST(Verify, ClosedBoxGainsNoEnergy) {
   }
   EXPECT_EQ(gains, 0);
   EXPECT_LT(ke, ke0);
+}
+
+TEST(Verify, DepositComesToRest) {
+  // 200 grains poured into the cylinder come to rest: total kinetic energy below the scene's 1e-6 J
+  // (stop.kinetic_energy_J) before its 3 s limit. The packing fraction is printed; the check on it is
+  // only a sanity band, [0.40, 0.70] for the bulk (random loose to dense random packings of convex
+  // polyhedra lie near 0.55-0.65), since no published value exists for these grains.
+#ifdef CRUSHBENCH_SANITIZED
+  GTEST_SKIP() << "a minute of CPU in Release: not run under the sanitizers";
+#endif
+  const Scene s = test::verify_scene("deposit");
+  auto sim = test::build_or_fail(s);
+  ASSERT_TRUE(sim);
+  while (!is_stopped(sim->status())) sim->step();
+  EXPECT_EQ(sim->status(), RunStatus::kStopKineticEnergy) << to_string(sim->status());
+  EXPECT_LT(sim->world().kinetic_energy(), s.stop.kinetic_energy_J);
+  EXPECT_LT(sim->world().time(), s.time.max_time);
+  const PackingFraction pf = packing_fraction(sim->world());
+  ASSERT_TRUE(pf.valid);
+  std::printf("deposit: at rest at t = %.3f s, packing fraction bulk %.4f overall %.4f, bed height %.4f m\n",
+              sim->world().time(), pf.bulk, pf.overall, pf.bed_height_m);
+  EXPECT_GT(pf.bulk, 0.40);
+  EXPECT_LT(pf.bulk, 0.70);
+  EXPECT_LT(pf.overall, pf.bulk + 0.05);  // the rough top surface can only lower the overall value
 }
 
 }  // namespace
