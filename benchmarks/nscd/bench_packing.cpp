@@ -1,0 +1,174 @@
+// One full NSCD step in a deposited packing of N grains (contact detection + Gauss-Seidel + update), the
+// cost per contact per Gauss-Seidel sweep inside the world, and sweeps to tolerance against the
+// packing's coordination number.
+//
+// The packing: N random 20-vertex hulls of 1 cm (size_m 5 mm) poured into a cylinder whose radius grows
+// as sqrt(N) (about five grain layers at every N), deposited under gravity with the pour's own cheap
+// settings (deposition.dt 5e-4 s, Gauss-Seidel 1e-3 with at most 100 sweeps: the pour is not measured,
+// see README "Cheaper deposition"), until the mean kinetic energy per grain is below 1e-7 J or the
+// deposition time limit (1 s; 0.3 s for N = 10 000, which is then "deposited" only in the sense of
+// having fallen into contact: the counter ke_per_grain says how far it settled). Built once per N and
+// reused by every benchmark and repetition.
+//
+// The measured steps use the packed bed's loading settings: dt 5e-5 s, tolerance 1e-6 relative, at most
+// 1000 sweeps, warm start on. Counters: contacts (points), coordination (mean grain-grain contacting
+// neighbours per grain), gs_sweeps (mean per step), not_converged (fraction of steps at the cap).
+#include <benchmark/benchmark.h>
+
+#include <chrono>
+#include <cmath>
+#include <map>
+#include <memory>
+#include <set>
+#include <string>
+#include <utility>
+
+#include "solver/scene/simulation.h"
+
+namespace {
+
+using namespace crush;
+
+struct Packing {
+  std::unique_ptr<World> world;
+  double setup_s = 0.0;
+  double ke_per_grain = 0.0;
+  bool ok = false;
+};
+
+Packing& packing(int n) {
+  static std::map<int, Packing> cache;
+  auto it = cache.find(n);
+  if (it != cache.end()) return it->second;
+  Packing& p = cache[n];
+  Scene s;
+  s.grain.vertices = 20;
+  s.grain.size_m = 0.005;
+  s.grain.count = n;
+  s.grain.placement = Placement::kRandom;
+  s.container.cylinder_radius_m = 0.0045 * std::sqrt(static_cast<double>(n) / 5.0) + 0.01;
+  s.solver.friction = 0.4;
+  s.solver.gs_tolerance = 1e-6;
+  s.solver.gs_max_iterations = 1000;
+  s.time.dt = 5e-5;
+  s.deposition.enabled = true;
+  s.deposition.dt = 5e-4;
+  s.deposition.gs_tolerance = 1e-3;
+  s.deposition.gs_max_iterations = 100;
+  s.deposition.kinetic_energy_per_grain = 1e-7;
+  s.deposition.settle_steps = 20;
+  s.deposition.max_time = n >= 10000 ? 0.3 : 1.0;
+  const auto t0 = std::chrono::steady_clock::now();
+  std::unique_ptr<Simulation> sim;
+  std::string why;
+  if (Simulation::build(s, sim, why) != BuildStatus::kOk) return p;
+  while (sim->phase() == Phase::kDeposition) {
+    if (sim->step().stats.status == StepStatus::kNonFiniteState) return p;
+  }
+  p.setup_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  p.world = std::make_unique<World>(sim->world());  // now at the loading settings (dt 5e-5, 1e-6, 1000)
+  p.ke_per_grain = p.world->kinetic_energy() / n;
+  p.ok = true;
+  return p;
+}
+
+double coordination(const World& w) {
+  std::set<std::pair<int, int>> pairs;
+  for (const Contact& c : w.contacts())
+    if (!is_wall(c.a) && c.impulse.x() > 0.0) pairs.emplace(c.a, c.b);
+  return 2.0 * static_cast<double>(pairs.size()) / static_cast<double>(std::max<std::size_t>(1, w.bodies().size()));
+}
+
+void BM_DepositedPackingStep(benchmark::State& state) {
+  const int n = static_cast<int>(state.range(0));
+  Packing& p = packing(n);
+  if (!p.ok) {
+    state.SkipWithError("packing build failed");
+    return;
+  }
+  World w = *p.world;
+  w.step();  // first step at the loading settings outside the timing (warm start from the pour)
+  double sweeps = 0.0, capped = 0.0, contacts = 0.0;
+  for (auto _ : state) {
+    const StepStats st = w.step();
+    sweeps += st.iterations;
+    capped += st.status == StepStatus::kNotConverged ? 1.0 : 0.0;
+    contacts += st.contacts;
+  }
+  const double it = static_cast<double>(state.iterations());
+  state.SetItemsProcessed(state.iterations());  // items/s = steps/s
+  state.counters["grains"] = n;
+  state.counters["contacts"] = contacts / it;
+  state.counters["gs_sweeps"] = sweeps / it;
+  state.counters["not_converged"] = capped / it;
+  state.counters["coordination"] = coordination(w);
+  state.counters["ke_per_grain_J"] = p.ke_per_grain;
+  state.counters["setup_s"] = p.setup_s;
+}
+BENCHMARK(BM_DepositedPackingStep)->Arg(100)->Arg(1000)->Arg(10000)->Unit(benchmark::kMillisecond)->Iterations(3);
+
+// Cost of one Gauss-Seidel sweep per contact point inside the world: the same step taken from the same
+// state with 1 and with 1 + K sweeps (tolerance 0, so the cap decides), (t_{1+K} - t_1) / (K contacts).
+void BM_WorldSweepCostPerContact(benchmark::State& state) {
+  const int n = static_cast<int>(state.range(0));
+  Packing& p = packing(n);
+  if (!p.ok) {
+    state.SkipWithError("packing build failed");
+    return;
+  }
+  constexpr int kExtra = 50;
+  double per_contact_ns = 0.0;
+  int contacts = 0;
+  for (auto _ : state) {
+    double t[2] = {0.0, 0.0};
+    for (int k = 0; k < 2; ++k) {
+      World w = *p.world;
+      w.mutable_params().gs_tolerance = 0.0;
+      w.mutable_params().gs_max_iterations = k == 0 ? 1 : 1 + kExtra;
+      const auto t0 = std::chrono::steady_clock::now();
+      const StepStats st = w.step();
+      t[k] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      contacts = st.contacts;
+    }
+    per_contact_ns = 1e9 * (t[1] - t[0]) / (kExtra * std::max(1, contacts));
+    state.SetIterationTime(t[1] - t[0]);
+  }
+  state.counters["ns_per_contact_sweep"] = per_contact_ns;
+  state.counters["contacts"] = contacts;
+}
+BENCHMARK(BM_WorldSweepCostPerContact)->Arg(100)->Arg(1000)->UseManualTime()->Unit(benchmark::kMillisecond)->Iterations(3);
+
+// Sweeps to tolerance, cold (from zero impulses) and warm, against coordination: the same packings at
+// 1e-4 and 1e-6, so the counters show how convergence degrades as the packing grows and densifies.
+void BM_SweepsToTolerance(benchmark::State& state) {
+  const int n = static_cast<int>(state.range(0));
+  const double tol = state.range(1) == 4 ? 1e-4 : 1e-6;
+  const bool warm = state.range(2) != 0;
+  Packing& p = packing(n);
+  if (!p.ok) {
+    state.SkipWithError("packing build failed");
+    return;
+  }
+  StepStats st;
+  double coord = 0.0;
+  for (auto _ : state) {
+    state.PauseTiming();
+    World w = *p.world;
+    w.mutable_params().gs_tolerance = tol;
+    w.mutable_params().gs_max_iterations = 20000;
+    w.mutable_params().warm_start = warm;
+    state.ResumeTiming();
+    st = w.step();
+    coord = coordination(w);
+  }
+  state.counters["gs_sweeps"] = st.iterations;
+  state.counters["converged"] = st.status == StepStatus::kOk ? 1.0 : 0.0;
+  state.counters["contacts"] = st.contacts;
+  state.counters["coordination"] = coord;
+}
+BENCHMARK(BM_SweepsToTolerance)
+    ->ArgsProduct({{100, 1000}, {4, 6}, {0, 1}})
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(1);
+
+}  // namespace
