@@ -239,6 +239,87 @@ void put_bytes_vector(Writer& w, const std::vector<T>& v) {
   for (const T& x : v) w.put(x);
 }
 
+void put_warm(Writer& w, const World::WarmStartState& ws) {
+  w.put(static_cast<std::uint64_t>(ws.impulses.size()));
+  for (const auto& m : ws.impulses) {
+    w.put(m.id_a);
+    w.put(m.id_b);
+    w.put_vec3(m.point_in_b);
+    w.put_vec3(m.impulse_world);
+  }
+  w.put(ws.dt);
+  w.put(static_cast<std::uint64_t>(ws.planes.size()));
+  for (const auto& p : ws.planes) {
+    w.put(p.id_a);
+    w.put(p.id_b);
+    const CommonPlaneCache& c = p.cache;   // field by field: no padding bytes in the file
+    w.put(static_cast<std::uint8_t>(c.valid));
+    w.put_vec3(c.normal_in_a);
+    w.put(c.feature_a);
+    w.put(c.feature_b);
+    w.put(c.feature_kind);
+    w.put(c.simplex_count);
+    w.put(c.simplex_a);
+    w.put(c.simplex_b);
+    w.put(c.polytope_vertices);
+    w.put(c.polytope_faces);
+    w.put(c.polytope_a);
+    w.put(c.polytope_b);
+    w.put(c.polytope_face);
+    w.put(c.manifold_vertex_a);
+    w.put(c.manifold_vertex_b);
+    w.put(c.manifold_faces_a_count);
+    w.put(c.manifold_faces_b_count);
+    w.put(c.manifold_faces_a);
+    w.put(c.manifold_faces_b);
+  }
+}
+
+void get_warm(Reader& r, World::WarmStartState& ws) {
+  ws.impulses.resize(static_cast<std::size_t>(r.get_count("warm.impulses")));
+  for (auto& m : ws.impulses) {
+    m.id_a = r.get<std::int64_t>("warm.impulses");
+    m.id_b = r.get<std::int64_t>("warm.impulses");
+    m.point_in_b = r.get_vec3("warm.impulses");
+    m.impulse_world = r.get_vec3("warm.impulses");
+  }
+  ws.dt = r.get<double>("warm.dt");
+  if (!(ws.dt >= 0.0)) throw ReadFailure{CheckpointStatus::kCorrupt, "warm.dt"};
+  ws.planes.resize(static_cast<std::size_t>(r.get_count("warm.planes")));
+  for (auto& p : ws.planes) {
+    p.id_a = r.get<std::int64_t>("warm.planes");
+    p.id_b = r.get<std::int64_t>("warm.planes");
+    CommonPlaneCache& c = p.cache;
+    const auto valid = r.get<std::uint8_t>("warm.planes.valid");
+    if (valid > 1) throw ReadFailure{CheckpointStatus::kCorrupt, "warm.planes.valid"};
+    c.valid = valid != 0;
+    c.normal_in_a = r.get_vec3("warm.planes");
+    c.feature_a = r.get<std::int32_t>("warm.planes");
+    c.feature_b = r.get<std::int32_t>("warm.planes");
+    c.feature_kind = r.get<std::int32_t>("warm.planes");
+    c.simplex_count = r.get<std::int32_t>("warm.planes");
+    c.simplex_a = r.get<decltype(c.simplex_a)>("warm.planes");
+    c.simplex_b = r.get<decltype(c.simplex_b)>("warm.planes");
+    c.polytope_vertices = r.get<std::int32_t>("warm.planes");
+    c.polytope_faces = r.get<std::int32_t>("warm.planes");
+    c.polytope_a = r.get<decltype(c.polytope_a)>("warm.planes");
+    c.polytope_b = r.get<decltype(c.polytope_b)>("warm.planes");
+    c.polytope_face = r.get<decltype(c.polytope_face)>("warm.planes");
+    c.manifold_vertex_a = r.get<std::int32_t>("warm.planes");
+    c.manifold_vertex_b = r.get<std::int32_t>("warm.planes");
+    c.manifold_faces_a_count = r.get<std::int32_t>("warm.planes");
+    c.manifold_faces_b_count = r.get<std::int32_t>("warm.planes");
+    c.manifold_faces_a = r.get<decltype(c.manifold_faces_a)>("warm.planes");
+    c.manifold_faces_b = r.get<decltype(c.manifold_faces_b)>("warm.planes");
+    if (c.simplex_count < 0 || c.simplex_count > 4 || c.polytope_vertices < 0 ||
+        c.polytope_vertices > CommonPlaneCache::kMaxPolytopeVertices || c.polytope_faces < 0 ||
+        c.polytope_faces > CommonPlaneCache::kMaxPolytopeFaces || c.manifold_faces_a_count < 0 ||
+        c.manifold_faces_a_count > CommonPlaneCache::kMaxVertexFaces || c.manifold_faces_b_count < 0 ||
+        c.manifold_faces_b_count > CommonPlaneCache::kMaxVertexFaces)
+      throw ReadFailure{CheckpointStatus::kCorrupt, "warm.planes (counts out of range)"};
+  }
+}
+
 }  // namespace
 
 std::string encode_checkpoint(const Checkpoint& c) {
@@ -270,6 +351,7 @@ std::string encode_checkpoint(const Checkpoint& c) {
   for (const Body& b : c.bodies) put_body(w, b);
   w.put(static_cast<std::uint64_t>(c.events.size()));
   for (const BreakEvent& e : c.events) put_event(w, e);
+  put_warm(w, c.warm);
   // Runner
   const RunnerState& rs = c.runner;
   w.put(static_cast<std::uint8_t>(rs.resume_phase));
@@ -353,6 +435,7 @@ CheckpointStatus decode_checkpoint(const std::string& bytes, Checkpoint& out, st
     for (std::size_t i = 0; i < nb; ++i) get_body(r, c.bodies[i], c.stored_planes[i], c.planes_exact[i]);
     const std::uint64_t ne = r.get_count("events");
     for (std::size_t i = 0; i < ne; ++i) c.events.push_back(get_event(r));
+    get_warm(r, c.warm);
     RunnerState& rs = c.runner;
     rs.resume_phase = get_enum(r, Phase::kDone, "runner.resume_phase");
     rs.timeseries_rows = r.get<std::int64_t>("runner.timeseries_rows");

@@ -4,7 +4,7 @@
 // velocities, generation, P_f sample), the break events, and the run loop's own state (timeseries rows
 // written, snapshots taken, ParaView frames, solver statistics so far).
 //
-// Format (version 1), little-endian host layout (the header carries an endianness marker and the reader
+// Format (version 2), little-endian host layout (the header carries an endianness marker and the reader
 // refuses a foreign one): "CRUSHCKP" | u32 version | u32 0x01020304 | payload | u64 FNV-1a of payload.
 // Doubles are their raw IEEE-754 bits, so write -> read gives the same bits.
 #pragma once
@@ -20,7 +20,7 @@
 
 namespace crush::io {
 
-inline constexpr std::uint32_t kCheckpointVersion = 1;
+inline constexpr std::uint32_t kCheckpointVersion = 2;  // 2: the warm-start memory
 
 // Statistics the run loop accumulates over all steps (summed across resumes).
 struct RunCounters {
@@ -63,6 +63,7 @@ struct Checkpoint {
   World::State world;
   std::vector<Body> bodies;
   std::vector<BreakEvent> events;
+  World::WarmStartState warm;   // impulses and common-plane caches of the last step (empty: warm start off)
   RunnerState runner;
   // Filled by decode: the planes stored for each body, and whether the shape rebuilt from vertices and
   // faces (ConvexPolyhedron::from_faces) reproduces them bit for bit. A body-frame shape made by

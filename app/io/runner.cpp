@@ -175,10 +175,6 @@ void Run::prepare_resume() {
     std::cerr << "crushbench run: warning: " << inexact
               << " bodies (split fragments) restored with face planes recomputed from their vertices; the resumed "
                  "run may differ from an uninterrupted one in the last bits\n";
-  if (scene_.solver.warm_start)
-    std::cerr << "crushbench run: warning: solver.warm_start = true: the checkpoint does not hold the warm-start "
-                 "impulses and common-plane caches (World::restore clears them), so the resumed run is not "
-                 "bit-identical to an uninterrupted one\n";
 
   // A run stopped by a step or time limit continues if the (overridden) limit allows it.
   Simulation::State st = ck.sim;
@@ -190,6 +186,7 @@ void Run::prepare_resume() {
     st.phase = ck.runner.resume_phase;
   }
   sim_->restore(st, ck.world, std::move(ck.bodies), std::move(ck.events));
+  sim_->mutable_world().restore_warm_start(ck.warm);
   rs_ = ck.runner;
   wall_before_ = rs_.counters.wall_time_s;
   last_checkpoint_step_ = ck.world.steps;
@@ -243,6 +240,7 @@ void Run::checkpoint() {
   ck.world = sim_->world().state();
   ck.bodies = sim_->world().bodies();
   ck.events = sim_->breaks();
+  ck.warm = sim_->world().warm_start_state();
   ck.runner = rs_;
   ck.runner.counters.wall_time_s = wall_before_ + elapsed();
   if (write_checkpoint(dir_ + "/checkpoint.bin", ck) != CheckpointStatus::kOk)

@@ -115,6 +115,24 @@ void World::restore(const State& s, std::vector<Body> bodies) {
   broad_phase_.reset();
 }
 
+World::WarmStartState World::warm_start_state() const {
+  WarmStartState w;
+  for (const auto& [key, list] : remembered_)
+    for (const Remembered& m : list) w.impulses.push_back({key.first, key.second, m.point_in_b, m.impulse_world});
+  for (const auto& [key, cache] : plane_cache_) w.planes.push_back({key.first, key.second, cache});
+  w.dt = remembered_dt_;
+  return w;
+}
+
+void World::restore_warm_start(const WarmStartState& w) {
+  remembered_.clear();
+  plane_cache_.clear();
+  for (const WarmStartState::Impulse& m : w.impulses)
+    remembered_[{m.id_a, m.id_b}].push_back({m.point_in_b, m.impulse_world, false});
+  for (const WarmStartState::Plane& p : w.planes) plane_cache_[{p.id_a, p.id_b}] = p.cache;
+  remembered_dt_ = w.dt;
+}
+
 void World::detect_contacts(StepStats& stats) {
   contacts_.clear();
   const int n = static_cast<int>(bodies_.size());
@@ -346,7 +364,9 @@ StepStats World::step() {
         }
         if (pick) {
           pick->used = true;
-          c.impulse = project_on_coulomb_cone(c.frame.transpose() * pick->impulse_world, c.mu);
+          // An impulse is a force times dt: when the step changed (deposition -> loading), rescale.
+          const double scale = remembered_dt_ > 0.0 && remembered_dt_ != dt ? dt / remembered_dt_ : 1.0;
+          c.impulse = project_on_coulomb_cone(c.frame.transpose() * (scale * pick->impulse_world), c.mu);
         }
       }
     }
@@ -442,6 +462,7 @@ StepStats World::step() {
   // Remember impulses for the next step's warm start, each point in b's body frame (start-of-step
   // pose: a material point of b keeps its body coordinates, so the next step matches by proximity).
   remembered_.clear();
+  remembered_dt_ = dt;
   if (params_.warm_start)
     for (const Contact& c : contacts_)
       if (c.impulse.squaredNorm() > 0.0)

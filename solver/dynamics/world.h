@@ -182,7 +182,28 @@ class World {
     std::int64_t next_id = 0;
   };
   State state() const { return {time_, steps_, top_z_, top_v_, top_target_z_, next_id_}; }
+  // Clears the warm-start memory (impulses and common-plane caches); restore_warm_start puts it back.
   void restore(const State& s, std::vector<Body> bodies);
+
+  // What the next step's warm start reads: the last step's impulses per pair (with the points in b's body
+  // frame) and the common-plane caches per pair, in key order. Saved with a checkpoint, so that a resumed
+  // run with warm start on continues bit for bit.
+  struct WarmStartState {
+    struct Impulse {
+      std::int64_t id_a = 0, id_b = 0;
+      Vec3 point_in_b = Vec3::Zero();
+      Vec3 impulse_world = Vec3::Zero();
+    };
+    struct Plane {
+      std::int64_t id_a = 0, id_b = 0;
+      CommonPlaneCache cache;
+    };
+    std::vector<Impulse> impulses;
+    std::vector<Plane> planes;
+    double dt = 0.0;   // the step the impulses were computed with (rescaled to the next step's dt)
+  };
+  WarmStartState warm_start_state() const;
+  void restore_warm_start(const WarmStartState& w);
 
  private:
   void detect_contacts(StepStats& stats);
@@ -210,6 +231,7 @@ class World {
     bool used;
   };
   std::map<std::pair<std::int64_t, std::int64_t>, std::vector<Remembered>> remembered_;
+  double remembered_dt_ = 0.0;   // dt of the step that filled remembered_
   // Scratch: per body velocities during the Gauss-Seidel, world inverse inertia.
   std::vector<Mat3> inv_inertia_world_;
 };

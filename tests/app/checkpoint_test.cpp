@@ -166,9 +166,10 @@ TEST(Checkpoint, DamagedFilesAreRefused) {
 }
 
 // Restoring a Simulation from a decoded checkpoint and stepping on gives the same bits as never
-// stopping. warm_start = false: World::restore clears the warm-start impulses and common-plane caches,
-// which a checkpoint cannot hold yet (reported to the lead); with them on the two runs differ.
-TEST(Checkpoint, RestoredSimulationContinuesBitIdentically) {
+// stopping, with warm start off and on (then the checkpoint carries the warm-start impulses and the
+// common-plane caches). With warm start on, a restore that drops that memory must differ: the check that
+// the test exercises it.
+bool continue_from_checkpoint(bool warm, bool restore_warm) {
   Scene s;
   s.grain.shape = GrainShape::kCube;
   s.grain.size_m = 0.01;
@@ -178,40 +179,57 @@ TEST(Checkpoint, RestoredSimulationContinuesBitIdentically) {
   s.deposition.enabled = false;
   s.time.dt = 1e-4;
   s.solver.brute_force_pairs = true;
-  s.solver.warm_start = false;
+  s.solver.warm_start = warm;
   std::unique_ptr<Simulation> a, b;
   std::string why;
-  ASSERT_EQ(Simulation::build(s, a, why), BuildStatus::kOk) << why;
+  EXPECT_EQ(Simulation::build(s, a, why), BuildStatus::kOk) << why;
   for (int i = 0; i < 30; ++i) a->step();  // the stack settles on the plate
-  ASSERT_GT(a->world().contacts().size(), 0u);  // so the continuation exercises the contact solver
+  EXPECT_GT(a->world().contacts().size(), 0u);  // so the continuation exercises the contact solver
   Checkpoint ck;
   ck.scene_toml = scene_to_toml(s);
   ck.sim = a->state();
   ck.world = a->world().state();
   ck.bodies = a->world().bodies();
   ck.events = a->breaks();
+  ck.warm = a->world().warm_start_state();
+  if (warm) {
+    EXPECT_FALSE(ck.warm.impulses.empty());
+    EXPECT_FALSE(ck.warm.planes.empty());
+  }
   Checkpoint back;
-  ASSERT_EQ(decode_checkpoint(encode_checkpoint(ck), back, why), CheckpointStatus::kOk) << why;
+  EXPECT_EQ(decode_checkpoint(encode_checkpoint(ck), back, why), CheckpointStatus::kOk) << why;
+  EXPECT_EQ(back.warm.impulses.size(), ck.warm.impulses.size());
+  EXPECT_EQ(back.warm.planes.size(), ck.warm.planes.size());
   Scene s2;
   apply_scene_toml(s2, back.scene_toml, "checkpoint", "", false);
-  ASSERT_EQ(Simulation::build(s2, b, why), BuildStatus::kOk) << why;
+  EXPECT_EQ(Simulation::build(s2, b, why), BuildStatus::kOk) << why;
   // The shapes made by make_body carry rotated planes; the fresh build has the same objects.
   for (std::size_t i = 0; i < back.bodies.size(); ++i)
     if (!back.planes_exact[i]) back.bodies[i].shape = b->world().bodies()[i].shape;
   b->restore(back.sim, back.world, back.bodies, back.events);
+  if (restore_warm) b->mutable_world().restore_warm_start(back.warm);
   for (int i = 0; i < 30; ++i) {
     a->step();
     b->step();
   }
-  ASSERT_EQ(a->world().bodies().size(), b->world().bodies().size());
-  for (std::size_t i = 0; i < a->world().bodies().size(); ++i) {
+  bool same_bits = a->world().bodies().size() == b->world().bodies().size() &&
+                   a->world().step_count() == b->world().step_count() && same(a->world().time(), b->world().time());
+  for (std::size_t i = 0; same_bits && i < a->world().bodies().size(); ++i) {
     const Body &x = a->world().bodies()[i], &y = b->world().bodies()[i];
-    EXPECT_TRUE(same(x.pose.translation, y.pose.translation)) << i;
-    EXPECT_TRUE(same(x.velocity, y.velocity)) << i;
-    EXPECT_TRUE(same(x.angular_velocity, y.angular_velocity)) << i;
+    same_bits = same(x.pose.translation, y.pose.translation) && same(x.velocity, y.velocity) &&
+                same(x.angular_velocity, y.angular_velocity);
   }
-  EXPECT_EQ(a->world().step_count(), b->world().step_count());
-  EXPECT_TRUE(same(a->world().time(), b->world().time()));
+  return same_bits;
+}
+
+TEST(Checkpoint, RestoredSimulationContinuesBitIdentically) { EXPECT_TRUE(continue_from_checkpoint(false, true)); }
+
+TEST(Checkpoint, RestoredSimulationWithWarmStartContinuesBitIdentically) {
+  EXPECT_TRUE(continue_from_checkpoint(true, true));
+}
+
+TEST(Checkpoint, DroppingTheWarmStartMemoryChangesTheContinuation) {
+  EXPECT_FALSE(continue_from_checkpoint(true, false));
 }
 
 }  // namespace

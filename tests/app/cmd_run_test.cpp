@@ -152,8 +152,7 @@ void expect_same_bodies(const nlohmann::json& a, const nlohmann::json& b) {
 }
 
 // Run 120 steps straight; run 40 (a max_steps override, checkpoint at 40), resume to 120: the final
-// bodies, solver statistics and timeseries are the same bits. warm_start = false in kCubes: World::restore
-// drops the warm-start impulses and common-plane caches (reported; the lead adds them to World::State).
+// bodies, solver statistics and timeseries are the same bits (warm_start = false in kCubes).
 TEST(CmdRun, ResumeIsBitIdentical) {
   const std::string dir = temp_dir("resume");
   const std::string scene = write(dir + "/cubes.toml", kCubes);
@@ -174,16 +173,22 @@ TEST(CmdRun, ResumeIsBitIdentical) {
   EXPECT_EQ(read_file(dir + "/straight/contacts_final.csv"), read_file(dir + "/split/contacts_final.csv"));
 }
 
-TEST(CmdRun, ResumeWithWarmStartWarns) {
+// The same with warm start on: the checkpoint holds the warm-start impulses and common-plane caches.
+TEST(CmdRun, ResumeWithWarmStartIsBitIdentical) {
   const std::string dir = temp_dir("resume_warm");
   const std::string scene = write(dir + "/cubes.toml", kCubes);
-  ASSERT_EQ(run_crushbench("run " + scene + " --out " + dir + "/o --set time.max_steps=40 --set solver.warm_start=true")
-                .exit_code,
+  ASSERT_EQ(run_crushbench("run " + scene + " --out " + dir + "/straight --quiet --set solver.warm_start=true").exit_code,
             0);
-  const auto r = run_crushbench("run --resume " + dir + "/o --set time.max_steps=60");
-  EXPECT_EQ(r.exit_code, 0) << r.err;
-  EXPECT_NE(r.err.find("warm_start"), std::string::npos) << r.err;
-  EXPECT_EQ(summary(dir + "/o")["steps"], 60);
+  auto r = run_crushbench("run " + scene + " --out " + dir + "/split --set time.max_steps=40 --set solver.warm_start=true");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  r = run_crushbench("run --resume " + dir + "/split --set time.max_steps=120");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(r.err, "");
+  const auto a = summary(dir + "/straight"), b = summary(dir + "/split");
+  EXPECT_EQ(b["steps"], 120);
+  expect_same_bodies(a["bodies"], b["bodies"]);
+  EXPECT_EQ(a["solver"], b["solver"]);
+  EXPECT_EQ(read_file(dir + "/straight/timeseries.csv"), read_file(dir + "/split/timeseries.csv"));
 }
 
 struct Spawned {

@@ -192,5 +192,25 @@ TEST(Verify, DepositComesToRest) {
   EXPECT_LT(pf.overall, pf.bulk + 0.05);  // the rough top surface can only lower the overall value
 }
 
+TEST(Verify, WarmStartFollowsATimeStepChange) {
+  // A cube at rest on the plate, then dt falls tenfold (as when deposition hands over to loading): the
+  // remembered impulses are forces times the old dt, so the warm start rescales them. Rescaled, the first
+  // step at the new dt starts at the solution (4 corner points: the same distribution) and converges in
+  // the first residual check (2 sweeps); taken unscaled it starts 10x off and needs many more.
+  Scene s = test::cube_scene(1);
+  s.time.dt = 1e-3;
+  s.solver.gs_tolerance = 1e-8;
+  s.solver.gs_max_iterations = 10000;
+  auto sim = test::build_or_fail(s);
+  ASSERT_TRUE(sim);
+  for (int i = 0; i < 50; ++i) sim->step();
+  sim->mutable_world().mutable_params().dt = 1e-4;
+  const StepStats st = sim->step().stats;
+  EXPECT_EQ(st.status, StepStatus::kOk);
+  EXPECT_LE(st.iterations, 2);
+  const double weight = sim->world().bodies()[0].mass * 9.8;
+  EXPECT_NEAR(st.bottom_force, weight, 1e-6 * weight);
+}
+
 }  // namespace
 }  // namespace crush
