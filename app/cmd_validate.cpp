@@ -2,6 +2,12 @@
 // their statistics with the published numbers (data/published/iliev2019.toml) and writes DIR/report.json,
 // DIR/report.md and the PNG figures (drawn by scripts/plot_report.py from DIR/figures.json). Exits 1 when
 // a statistic fails, 0 when all pass, 2 on bad input.
+//
+// The realisations of every selected case run as one list through the ensemble runner
+// (app/io/ensemble_runner.h): serially in a plain run, spread over the ranks under
+// `mpirun -n P crushbench validate ...`, where only rank 0 evaluates, plots and writes (the other ranks
+// write nothing and exit 0). Records merged from other ranks are bit-identical to serial ones, so the
+// report's numbers do not depend on P (wall times aside).
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -14,12 +20,15 @@
 #include <sstream>
 #include <unistd.h>
 #include <algorithm>
+#include <iterator>
+#include <system_error>
 
 #include <nlohmann/json.hpp>
 #include <toml++/toml.h>
 
 #include "app/command.h"
 #include "app/io/atomic_file.h"
+#include "app/io/ensemble_runner.h"
 #include "app/io/scene_file.h"
 #include "validation/cases/case.h"
 
@@ -78,28 +87,63 @@ int run_validate(const ValidateOptions& o) {
   } catch (const std::exception& e) {
     throw app::UsageError(e.what());
   }
-  fs::create_directories(o.out);
+  // Only rank 0 touches DIR; every rank learns whether it could, so all stop together.
+  io::MpiSession mpi;
+  std::error_code dir_error;
+  if (mpi.is_root()) fs::create_directories(o.out, dir_error);
+  if (!mpi.all_ok(!dir_error)) {
+    mpi.finalize();
+    if (mpi.is_root()) throw app::UsageError("--out '" + o.out + "': cannot create: " + dir_error.message());
+    return app::kExitUsage;
+  }
 
   const auto t0 = std::chrono::steady_clock::now();
+  // Every selected case's realisations in one list (case order, then each case's order), so that the
+  // ranks share the whole tier and none idles at the end of a small case.
+  std::vector<const ValidationCase*> selected;
+  std::vector<std::size_t> first;  // index of each selected case's first realisation in `todo`
+  std::vector<Scene> todo;
+  const auto cases = make_cases();
+  for (const auto& c : cases) {
+    if (!o.only.empty() && std::find(o.only.begin(), o.only.end(), c->name()) == o.only.end()) continue;
+    selected.push_back(c.get());
+    first.push_back(todo.size());
+    for (Scene& s : c->realisations(tier, scenes)) todo.push_back(std::move(s));
+  }
+  first.push_back(todo.size());
+
+  const bool show = mpi.is_root() && isatty(2);
+  io::EnsembleOptions eo;
+  eo.on_done = [&](std::size_t index, std::size_t done, std::size_t total) {
+    if (!show) return;
+    const std::size_t k = static_cast<std::size_t>(std::upper_bound(first.begin(), first.end(), index) - first.begin()) - 1;
+    std::cerr << "\rvalidate " << selected[k]->name() << ": " << index - first[k] + 1 << "/" << first[k + 1] - first[k]
+              << " realisations";
+    if (mpi.size() > 1) std::cerr << " (rank 0 of " << mpi.size() << ": " << done << "/" << total << ")";
+    if (index + 1 == first[k + 1] || done == total) std::cerr << "\n";
+    std::cerr << std::flush;
+  };
+  std::vector<RunRecord> all_records;
+  std::string why;
+  const io::EnsembleStatus st = io::run_ensemble(mpi, todo, eo, all_records, why);
+  if (st != io::EnsembleStatus::kOk) mpi.abort_job(std::string(io::to_string(st)) + ": " + why);
+  const int ranks = mpi.size();
+  mpi.finalize();
+  if (!mpi.is_root()) return app::kExitOk;
+
   json report;
   report["tier"] = o.tier;
   report["version"] = CRUSHBENCH_VERSION;
   report["cases"] = json::object();
+  if (ranks > 1) report["mpi_ranks"] = ranks;
   json figures = json::array();
   json runs = json::object();
   bool all_pass = true;
   std::vector<Statistic> table;
-  for (const auto& c : make_cases()) {
-    if (!o.only.empty() && std::find(o.only.begin(), o.only.end(), c->name()) == o.only.end()) continue;
-    const std::vector<Scene> todo = c->realisations(tier, scenes);
-    std::vector<RunRecord> records;
-    records.reserve(todo.size());
-    for (std::size_t i = 0; i < todo.size(); ++i) {
-      records.push_back(run_realisation(todo[i]));
-      if (isatty(2))
-        std::cerr << "\rvalidate " << c->name() << ": " << i + 1 << "/" << todo.size() << " realisations" << std::flush;
-    }
-    if (isatty(2)) std::cerr << "\n";
+  for (std::size_t k = 0; k < selected.size(); ++k) {
+    const ValidationCase* c = selected[k];
+    const std::vector<RunRecord> records(std::make_move_iterator(all_records.begin() + static_cast<std::ptrdiff_t>(first[k])),
+                                         std::make_move_iterator(all_records.begin() + static_cast<std::ptrdiff_t>(first[k + 1])));
     const CaseResult res = c->evaluate(tier, records, published);
     runs[c->name()] = {{"realisations", res.realisations},
                        {"failed_realisations", res.failed_realisations},
@@ -156,6 +200,16 @@ int run_validate(const ValidateOptions& o) {
   return all_pass ? app::kExitOk : app::kExitFailure;
 }
 
+// Bad input is found before MPI starts, identically on every rank: only rank 0 reports it.
+int run_validate_once(const ValidateOptions& o) {
+  try {
+    return run_validate(o);
+  } catch (const app::UsageError&) {
+    if (io::launcher_rank() != 0) return app::kExitUsage;
+    throw;
+  }
+}
+
 const bool registered = crush::app::register_command(
     {"validate", "Run the validation cases of a tier and write a report against the published numbers",
      [](CLI::App& sub) {
@@ -165,7 +219,7 @@ const bool registered = crush::app::register_command(
        sub.add_option("--data", o->data_dir, "the data/ folder (scenes, published values)");
        sub.add_option("--case", o->only, "run only these cases (repeatable)");
        sub.add_flag("--no-plots", o->no_plots, "skip the PNG figures");
-       return [o]() { return run_validate(*o); };
+       return [o]() { return run_validate_once(*o); };
      }});
 
 }  // namespace
