@@ -194,6 +194,9 @@ void get_body(Reader& r, Body& b, StoredPlanes& planes, std::uint8_t& exact) {
       if (!same_bits(shape.face_normal(f)[k], planes.normals[fi][k])) exact = 0;
     if (!same_bits(shape.face_offset(f), planes.offsets[fi])) exact = 0;
   }
+  // Planes rotated in floating point (fragments): take the stored ones, which are the same planes to the
+  // last bits, so that the resumed run sees the very shape it had.
+  if (!exact && shape.adopt_face_planes(planes.normals, planes.offsets) == GeometryStatus::kOk) exact = 1;
   b.shape = std::make_shared<const ConvexPolyhedron>(std::move(shape));
 }
 

@@ -65,11 +65,11 @@ struct Checkpoint {
   std::vector<BreakEvent> events;
   World::WarmStartState warm;   // impulses and common-plane caches of the last step (empty: warm start off)
   RunnerState runner;
-  // Filled by decode: the planes stored for each body, and whether the shape rebuilt from vertices and
-  // faces (ConvexPolyhedron::from_faces) reproduces them bit for bit. A body-frame shape made by
-  // make_body() carries planes rotated from the world shape, which from_faces does not recompute
-  // exactly; the caller may substitute an identical shape it has (e.g. the initial grains of a fresh
-  // build) and must report the rest as inexact.
+  // Filled by decode: the planes stored for each body, and whether the rebuilt shape has them bit for
+  // bit. A body-frame shape made by make_body() carries planes rotated from the world shape, which
+  // from_faces does not recompute exactly; decode then adopts the stored planes
+  // (ConvexPolyhedron::adopt_face_planes, within tol::kStoredPlaneMatch). A shape whose stored planes are
+  // refused stays inexact: the caller may substitute an identical shape it has and reports the rest.
   std::vector<StoredPlanes> stored_planes;
   std::vector<std::uint8_t> planes_exact;
 };

@@ -21,4 +21,9 @@ inline constexpr double kConvexitySlack = 1e-9;
 // reported as (near-)coplanar rather than handed to Qhull. Unit: ratio.
 inline constexpr double kHullCoplanarRatio = 1e-9;
 
+// Restoring a shape's stored face planes (checkpoints): a stored unit normal may differ from the one
+// recomputed from the vertices by at most this (rotated planes differ in the last bits), and an offset by
+// this fraction of d. Beyond it the planes belong to another shape. Unit: ratio / fraction of d.
+inline constexpr double kStoredPlaneMatch = 1e-9;
+
 }  // namespace crush::tol

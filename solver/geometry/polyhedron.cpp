@@ -165,6 +165,19 @@ ConvexPolyhedron ConvexPolyhedron::transformed(const Pose& pose) const {
   return out;
 }
 
+GeometryStatus ConvexPolyhedron::adopt_face_planes(const std::vector<Vec3>& normals, const std::vector<double>& offsets) {
+  if (normals.size() != face_normal_.size() || offsets.size() != face_offset_.size()) return GeometryStatus::kInvalidInput;
+  const double d = 2.0 * max_distance_from(Vec3::Zero()) + 1e-300;
+  for (std::size_t f = 0; f < normals.size(); ++f) {
+    if (!normals[f].allFinite() || !std::isfinite(offsets[f])) return GeometryStatus::kInvalidInput;
+    if ((normals[f] - face_normal_[f]).norm() > tol::kStoredPlaneMatch) return GeometryStatus::kInvalidInput;
+    if (std::abs(offsets[f] - face_offset_[f]) > tol::kStoredPlaneMatch * d) return GeometryStatus::kInvalidInput;
+  }
+  face_normal_ = normals;
+  face_offset_ = offsets;
+  return GeometryStatus::kOk;
+}
+
 double ConvexPolyhedron::max_distance_from(const Vec3& c) const {
   double best = 0.0;
   for (const Vec3& v : vertices_) best = std::max(best, (v - c).squaredNorm());

@@ -45,6 +45,13 @@ class ConvexPolyhedron {
   static GeometryStatus from_faces(std::vector<Vec3> vertices, const std::vector<std::vector<int>>& faces,
                                    ConvexPolyhedron& out);
 
+  // Takes these face planes (normal, offset per face, in face order) instead of the recomputed ones, so
+  // that a shape rebuilt from a checkpoint has the stored planes bit for bit (shapes made by rotation
+  // carry planes rotated in floating point, which from_faces does not reproduce exactly). Refused with
+  // kInvalidInput, leaving the shape unchanged, when the sizes differ, a value is not finite, or a plane
+  // differs from the recomputed one beyond tol::kStoredPlaneMatch.
+  GeometryStatus adopt_face_planes(const std::vector<Vec3>& normals, const std::vector<double>& offsets);
+
   int vertex_count() const { return static_cast<int>(vertices_.size()); }
   int face_count() const { return static_cast<int>(face_start_.size()) - 1; }
   int edge_count() const { return static_cast<int>(edges_.size()); }

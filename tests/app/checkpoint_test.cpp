@@ -9,6 +9,7 @@
 #include <filesystem>
 
 #include "app/io/scene_file.h"
+#include "solver/geometry/plane_split.h"
 
 namespace crush::io {
 namespace {
@@ -230,6 +231,70 @@ TEST(Checkpoint, RestoredSimulationWithWarmStartContinuesBitIdentically) {
 
 TEST(Checkpoint, DroppingTheWarmStartMemoryChangesTheContinuation) {
   EXPECT_FALSE(continue_from_checkpoint(true, false));
+}
+
+// Fragments: after a split (make_body halves of a plane split) and with warm start on, every body comes
+// back with its stored planes bit for bit and the continuation is bit-identical. (Here from_faces already
+// reproduces the halves' planes; the reader's adopt_face_planes covers shapes where it does not, tested in
+// tests/geometry/polyhedron_test.cpp.)
+TEST(Checkpoint, ContinuationAfterASplitIsBitIdentical) {
+  Scene s;
+  s.grain.vertices = 20;
+  s.grain.size_m = 0.01;
+  s.grain.count = 1;
+  s.container.cylinder = false;
+  s.deposition.enabled = false;
+  s.time.dt = 1e-4;
+  s.solver.brute_force_pairs = true;
+  s.solver.warm_start = true;
+  std::unique_ptr<Simulation> a, b;
+  std::string why;
+  ASSERT_EQ(Simulation::build(s, a, why), BuildStatus::kOk) << why;
+  for (int i = 0; i < 20; ++i) a->step();
+  // Split the grain through its centroid by a tilted plane; both halves keep its velocities.
+  const Body parent = a->world().bodies()[0];
+  const ConvexPolyhedron world_shape = parent.shape->transformed(parent.pose);
+  const SplitResult sr = split_by_plane(world_shape, Vec3(0.3, 0.2, 1.0), parent.pose.translation);
+  ASSERT_EQ(sr.status, SplitStatus::kOk);
+  Body lo, hi;
+  ASSERT_TRUE(make_body(sr.below, 2500.0, lo));
+  ASSERT_TRUE(make_body(sr.above, 2500.0, hi));
+  lo.velocity = hi.velocity = parent.velocity;
+  a->mutable_world().replace_with_pair(0, lo, hi);
+  for (int i = 0; i < 20; ++i) a->step();
+  ASSERT_GT(a->world().contacts().size(), 0u);
+  Checkpoint ck;
+  ck.scene_toml = scene_to_toml(s);
+  ck.sim = a->state();
+  ck.world = a->world().state();
+  ck.bodies = a->world().bodies();
+  ck.events = a->breaks();
+  ck.warm = a->world().warm_start_state();
+  Checkpoint back;
+  ASSERT_EQ(decode_checkpoint(encode_checkpoint(ck), back, why), CheckpointStatus::kOk) << why;
+  for (std::size_t i = 0; i < back.bodies.size(); ++i) {
+    EXPECT_TRUE(back.planes_exact[i]) << "body " << i;
+    for (int f = 0; f < back.bodies[i].shape->face_count(); ++f) {
+      EXPECT_TRUE(same(back.bodies[i].shape->face_normal(f), ck.bodies[i].shape->face_normal(f)));
+      EXPECT_TRUE(same(back.bodies[i].shape->face_offset(f), ck.bodies[i].shape->face_offset(f)));
+    }
+  }
+  Scene s2;
+  apply_scene_toml(s2, back.scene_toml, "checkpoint", "", false);
+  ASSERT_EQ(Simulation::build(s2, b, why), BuildStatus::kOk) << why;
+  b->restore(back.sim, back.world, back.bodies, back.events);
+  b->mutable_world().restore_warm_start(back.warm);
+  for (int i = 0; i < 40; ++i) {
+    a->step();
+    b->step();
+  }
+  ASSERT_EQ(a->world().bodies().size(), b->world().bodies().size());
+  for (std::size_t i = 0; i < a->world().bodies().size(); ++i) {
+    const Body &x = a->world().bodies()[i], &y = b->world().bodies()[i];
+    EXPECT_TRUE(same(x.pose.translation, y.pose.translation)) << i;
+    EXPECT_TRUE(same(x.velocity, y.velocity)) << i;
+    EXPECT_TRUE(same(x.angular_velocity, y.angular_velocity)) << i;
+  }
 }
 
 }  // namespace

@@ -66,3 +66,39 @@ TEST(Polyhedron, StatusNames) {
 
 }  // namespace
 }  // namespace crush
+
+namespace crush {
+namespace {
+
+// adopt_face_planes: planes a hair off (rotation round-off) are taken exactly; wrong sizes, NaN and
+// planes of another shape are refused and leave the shape unchanged.
+TEST(AdoptFacePlanes, TakesNearbyPlanesAndRefusesOthers) {
+  std::vector<Vec3> v = {{-1, -1, -1}, {1, -1, -1}, {1, 1, -1}, {-1, 1, -1}, {-1, -1, 1}, {1, -1, 1}, {1, 1, 1}, {-1, 1, 1}};
+  std::vector<std::vector<int>> f = {{0, 3, 2, 1}, {4, 5, 6, 7}, {0, 1, 5, 4}, {2, 3, 7, 6}, {1, 2, 6, 5}, {0, 4, 7, 3}};
+  ConvexPolyhedron p;
+  ASSERT_EQ(ConvexPolyhedron::from_faces(v, f, p), GeometryStatus::kOk);
+  std::vector<Vec3> n;
+  std::vector<double> o;
+  for (int i = 0; i < p.face_count(); ++i) {
+    n.push_back(p.face_normal(i) + Vec3(1e-15, -1e-15, 0.0));
+    o.push_back(p.face_offset(i) * (1.0 + 1e-15));
+  }
+  ConvexPolyhedron q = p;
+  ASSERT_EQ(q.adopt_face_planes(n, o), GeometryStatus::kOk);
+  for (int i = 0; i < q.face_count(); ++i) {
+    EXPECT_EQ(q.face_normal(i), n[static_cast<std::size_t>(i)]);
+    EXPECT_EQ(q.face_offset(i), o[static_cast<std::size_t>(i)]);
+  }
+  ConvexPolyhedron r = p;
+  std::vector<Vec3> far = n;
+  far[2] = Vec3(0, 0, 1);  // another face's normal
+  EXPECT_EQ(r.adopt_face_planes(far, o), GeometryStatus::kInvalidInput);
+  EXPECT_EQ(r.adopt_face_planes(std::vector<Vec3>(n.begin(), n.end() - 1), o), GeometryStatus::kInvalidInput);
+  std::vector<double> bad = o;
+  bad[0] = std::nan("");
+  EXPECT_EQ(r.adopt_face_planes(n, bad), GeometryStatus::kInvalidInput);
+  for (int i = 0; i < r.face_count(); ++i) EXPECT_EQ(r.face_normal(i), p.face_normal(i));
+}
+
+}  // namespace
+}  // namespace crush
