@@ -107,6 +107,9 @@ enabled = false
 max_time = 0.5
 kinetic_energy_per_grain = 1e-6
 settle_steps = 7
+dt = 2e-4
+gs_tolerance = 1e-3
+gs_max_iterations = 77
 [breakage]
 enabled = true
 rule = "random_pf"
@@ -182,6 +185,9 @@ TEST(SceneFile, EveryKeyIsRead) {
   EXPECT_EQ(s.deposition.max_time, 0.5);
   EXPECT_EQ(s.deposition.kinetic_energy_per_grain, 1e-6);
   EXPECT_EQ(s.deposition.settle_steps, 7);
+  EXPECT_EQ(s.deposition.dt, 2e-4);
+  EXPECT_EQ(s.deposition.gs_tolerance, 1e-3);
+  EXPECT_EQ(s.deposition.gs_max_iterations, 77);
   EXPECT_TRUE(s.breakage.enabled);
   EXPECT_EQ(s.breakage.rule, "random_pf");
   EXPECT_EQ(s.breakage.sigma_C, 1e7);
