@@ -18,6 +18,8 @@
 //                    oracle overlaps (gap_o < -kOverlapFloor d) and the method says apart (gap > 0);
 //                    "normal_off" when the normal error > kNormalOff; "gap_off" when the gap error > kGapOff.
 //   points_mean      mean contact point count over the kOk pairs.
+// --knobs adds the common plane with one option changed (app/contact_cases.h, common_plane_knob_names()) as
+// pseudo-methods, so that the speed-accuracy chart shows the common plane's own trade-offs.
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -44,9 +46,6 @@ namespace tol = crush::app::contact_case_tol;
 
 // Passes over the whole set; the median per pair rejects a pass disturbed by the other core's load.
 constexpr int kTimingRepeats = 3;
-// Failure thresholds: a normal off by more than this angle (rad), a relative gap error above this ratio.
-constexpr double kNormalOff = 0.1;
-constexpr double kGapOff = 0.1;
 
 struct ContactCheckOptions {
   int pairs = 50;
@@ -55,6 +54,7 @@ struct ContactCheckOptions {
   std::vector<double> half_axes{1.0, 0.9, 0.85};
   std::string json_file;
   std::vector<std::string> methods;
+  bool knobs = false;
 };
 
 struct CaseSummary {
@@ -64,85 +64,26 @@ struct CaseSummary {
   std::map<std::string, int> failures_by_status;
 };
 
-std::optional<double> percentile(std::vector<double> v, double q) {
-  if (v.empty()) return std::nullopt;
-  std::sort(v.begin(), v.end());
-  auto rank = static_cast<std::size_t>(std::ceil(q * static_cast<double>(v.size())));
-  rank = std::clamp<std::size_t>(rank, 1, v.size());
-  return v[rank - 1];
-}
-
-double median(std::vector<double> v) { return *percentile(std::move(v), 0.5); }
-
-double normal_angle(const crush::Vec3& n, const crush::Vec3& m) { return std::atan2(n.cross(m).norm(), n.dot(m)); }
-
 CaseSummary run_case(const crush::ref::ContactMethod& method, const ContactCaseSet& set) {
-  using clock = std::chrono::steady_clock;
-  const std::size_t n = set.pairs.size();
-  std::vector<std::unique_ptr<crush::ref::PreparedShape>> prep_a, prep_b;
-  for (const ContactPairCase& p : set.pairs) {
-    prep_a.push_back(method.prepare(p.a));
-    prep_b.push_back(method.prepare(p.b));
-  }
-  std::vector<std::vector<double>> ns(n);
-  std::vector<crush::ContactResult> results(n);
-  for (int rep = 0; rep < kTimingRepeats; ++rep)
-    for (std::size_t i = 0; i < n; ++i) {
-      const ContactPairCase& p = set.pairs[i];
-      std::unique_ptr<crush::ref::PairCache> cache;
-      if (p.has_previous) {
-        cache = method.make_cache();
-        if (cache) method.query(*prep_a[i], p.prev_pose_a, *prep_b[i], p.prev_pose_b, cache.get());
-      }
-      const auto t0 = clock::now();
-      const crush::ContactResult r = method.query(*prep_a[i], p.pose_a, *prep_b[i], p.pose_b, cache.get());
-      const auto t1 = clock::now();
-      ns[i].push_back(static_cast<double>(std::chrono::duration_cast<std::chrono::nanoseconds>(t1 - t0).count()));
-      results[i] = r;
-    }
-
+  const crush::app::MethodRun run = crush::app::run_method(method, set, kTimingRepeats);
   CaseSummary s;
-  std::vector<double> per_pair_ns, normal_err, gap_err, points;
-  for (std::size_t i = 0; i < n; ++i) {
-    per_pair_ns.push_back(median(ns[i]));
-    const ContactPairCase& p = set.pairs[i];
-    const crush::ContactResult& r = results[i];
-    if (r.status != crush::ContactStatus::kOk) {
+  std::vector<double> normal_err, gap_err, points;
+  for (std::size_t i = 0; i < set.pairs.size(); ++i) {
+    const crush::app::PairComparison c =
+        crush::app::compare_with_oracle(set.pairs[i], set.absolute_gap_error, run.results[i]);
+    if (c.status_ok) points.push_back(static_cast<double>(c.points));
+    if (c.normal_err) normal_err.push_back(*c.normal_err);
+    if (c.gap_err) gap_err.push_back(*c.gap_err);
+    if (!c.failure.empty()) {
       ++s.failures;
-      ++s.failures_by_status[crush::to_string(r.status)];
-      continue;
-    }
-    points.push_back(static_cast<double>(r.point_count));
-    const bool gap_measured = std::isfinite(r.gap);
-    std::optional<double> nerr, gerr;
-    if (gap_measured || r.point_count > 0) {
-      nerr = normal_angle(r.normal, p.oracle.normal);
-      normal_err.push_back(*nerr);
-    }
-    if (gap_measured) {
-      const double diff = std::abs(r.gap - p.oracle.gap);
-      gerr = set.absolute_gap_error ? diff / p.d
-                                    : diff / std::max(std::abs(p.oracle.gap), tol::kGapErrorFloor * p.d);
-      gap_err.push_back(*gerr);
-    }
-    const bool oracle_overlaps = p.oracle.gap < -tol::kOverlapFloor * p.d;
-    const char* failure = nullptr;
-    if (oracle_overlaps && r.gap > 0.0)
-      failure = "missed_overlap";
-    else if (nerr && *nerr > kNormalOff)
-      failure = "normal_off";
-    else if (gerr && *gerr > kGapOff)
-      failure = "gap_off";
-    if (failure) {
-      ++s.failures;
-      ++s.failures_by_status[failure];
+      ++s.failures_by_status[c.failure];
     }
   }
-  s.ns_per_pair = median(per_pair_ns);
-  s.normal_p50 = percentile(normal_err, 0.5);
-  s.normal_p99 = percentile(normal_err, 0.99);
-  s.gap_p50 = percentile(gap_err, 0.5);
-  s.gap_p99 = percentile(gap_err, 0.99);
+  s.ns_per_pair = *crush::app::percentile(run.ns, 0.5);
+  s.normal_p50 = crush::app::percentile(normal_err, 0.5);
+  s.normal_p99 = crush::app::percentile(normal_err, 0.99);
+  s.gap_p50 = crush::app::percentile(gap_err, 0.5);
+  s.gap_p99 = crush::app::percentile(gap_err, 0.99);
   if (!points.empty()) {
     double sum = 0.0;
     for (double x : points) sum += x;
@@ -173,14 +114,18 @@ int run_contact_check(const ContactCheckOptions& o) {
       throw app::UsageError(msg.str());
     }
   const std::vector<std::string> all = ref::contact_method_names();
-  const std::vector<std::string> names = o.methods.empty() ? all : o.methods;
+  std::vector<std::string> names = o.methods.empty() ? all : o.methods;
+  if (o.knobs)
+    for (const std::string& k : app::common_plane_knob_names())
+      if (std::find(names.begin(), names.end(), k) == names.end()) names.push_back(k);
   std::vector<std::unique_ptr<ref::ContactMethod>> methods;
   for (const std::string& name : names) {
-    auto m = ref::make_contact_method(name);
+    auto m = app::make_method(name);
     if (!m) {
       std::string valid;
       for (const auto& v : all) valid += (valid.empty() ? "" : ", ") + v;
-      throw app::UsageError("unknown method '" + name + "' (methods: " + valid + ")");
+      throw app::UsageError("unknown method '" + name + "' (methods: " + valid +
+                            ", or common_plane[tol=X], common_plane[cold], common_plane[no_manifold])");
     }
     methods.push_back(std::move(m));
   }
@@ -255,7 +200,7 @@ int run_contact_check(const ContactCheckOptions& o) {
       const CaseSummary& s = by_case[set.name][m->name()];
       std::string fails = std::to_string(s.failures);
       for (const auto& [k, v] : s.failures_by_status) fails += " " + k + "=" + std::to_string(v);
-      table << std::left << std::setw(16) << m->name() << std::right << std::setw(11)
+      table << std::left << std::setw(16) << m->name() << (m->name().size() >= 16 ? " " : "") << std::right << std::setw(11)
             << cell(s.ns_per_pair, 6) << std::setw(11) << cell(s.normal_p50, 3) << std::setw(11)
             << cell(s.normal_p99, 3) << std::setw(11) << cell(s.gap_p50, 3) << std::setw(11) << cell(s.gap_p99, 3)
             << std::setw(8) << cell(s.points_mean, 3) << "  " << fails << "\n";
@@ -275,7 +220,14 @@ const bool registered = crush::app::register_command(
            ->check(CLI::Range(4, 100000));
        sub.add_option("--half-axes", o->half_axes, "ellipsoid half-axes a,b,c")->delimiter(',')->expected(3);
        sub.add_option("--json", o->json_file, "write the results as JSON to this file");
-       sub.add_option("--methods", o->methods, "comma-separated method names (default: all)")->delimiter(',');
+       sub.add_option("--methods", o->methods,
+                      "comma-separated method names (default: all references and common_plane); also the "
+                      "common plane with one knob changed: common_plane[tol=X] (EPA and GJK stop tolerance X, "
+                      "default 1e-13 / 1e-14), common_plane[cold], common_plane[no_manifold]")
+           ->delimiter(',');
+       sub.add_flag("--knobs", o->knobs,
+                    "add the common plane's knob pseudo-methods (common_plane[tol=1e-1 .. 1e-8], [cold], "
+                    "[no_manifold]) for the speed-accuracy chart");
        return [o]() { return run_contact_check(*o); };
      }});
 

@@ -1,6 +1,9 @@
 #include "app/contact_cases.h"
 
+#include <algorithm>
+#include <chrono>
 #include <cmath>
+#include <cstdlib>
 #include <cstring>
 #include <sstream>
 
@@ -84,11 +87,11 @@ double diameter(const ConvexPolyhedron& p) { return measure_grain(p).circumscrib
 // Illinois regula falsi on the bracket [0, t_far] finds it (the gap is piecewise linear inside, smooth outside).
 // t is the distance of the centroids: at t = 0 they coincide, a point inside both bodies (a grain of few
 // vertices need not contain its body-frame origin, the ellipsoid centre).
-CaseStatus place_at_gap(ContactPairCase& p, const Vec3& u, double target, double scale, double t_far) {
-  const Vec3 centroid_a = p.pose_a.apply(measure_grain(p.a).mass.centroid);
-  const Vec3 centroid_b_offset = p.pose_b.rotation * measure_grain(p.b).mass.centroid;
+// `base` is B's translation at t = 0 (for random pairs: B's centroid on A's).
+CaseStatus place_at_gap(ContactPairCase& p, const Vec3& base, const Vec3& u, double target, double scale,
+                        double t_far) {
   auto gap_at = [&](double t, ContactResult& r) {
-    p.pose_b.translation = centroid_a - centroid_b_offset + t * u;
+    p.pose_b.translation = base + t * u;
     r = ref::oracle_contact(p.a, p.pose_a, p.b, p.pose_b);
     return r.gap - target;
   };
@@ -127,9 +130,16 @@ CaseStatus finish_with_oracle(ContactPairCase& p) {
   return p.oracle.status == ContactStatus::kOk ? CaseStatus::kOk : CaseStatus::kOracleFailed;
 }
 
+// B's translation that puts its centroid on A's (A and B rotations already set).
+Vec3 centroids_coincide(const ContactPairCase& p) {
+  const Vec3 centroid_a = p.pose_a.apply(measure_grain(p.a).mass.centroid);
+  const Vec3 centroid_b_offset = p.pose_b.rotation * measure_grain(p.b).mass.centroid;
+  return centroid_a - centroid_b_offset;
+}
+
 // Random grain pair at a target gap (fraction of A's d, or of B's d when b_scale < 1 for size_ratio).
 CaseStatus random_pair(Rng& rng, const ContactCaseOptions& opt, double target_fraction, double b_scale,
-                       ContactPairCase& p) {
+                       ContactPairCase& p, bool scale_by_b = false) {
   if (!draw_grain(rng, opt.vertices, opt.half_axes, p.a)) return CaseStatus::kGrainFailed;
   if (!draw_grain(rng, opt.vertices, b_scale * opt.half_axes, p.b)) return CaseStatus::kGrainFailed;
   p.d = diameter(p.a);
@@ -138,9 +148,9 @@ CaseStatus random_pair(Rng& rng, const ContactCaseOptions& opt, double target_fr
   p.pose_a.translation = Vec3::Zero();
   p.pose_b.rotation = rng.rotation();
   const Vec3 u = rng.unit_vector();
-  const double scale = b_scale < 1.0 ? d_b : p.d;
+  const double scale = (b_scale < 1.0 || scale_by_b) ? d_b : p.d;
   // Centroids 2 (d_A + d_B) apart: every vertex lies within d of its centroid, so the pair is apart.
-  return place_at_gap(p, u, target_fraction * scale, scale, 2.0 * (p.d + d_b));
+  return place_at_gap(p, centroids_coincide(p), u, target_fraction * scale, scale, 2.0 * (p.d + d_b));
 }
 
 // A hard cube case in a local frame (A's pose identity-rotated at the origin), then the whole pair rotated by a
@@ -328,6 +338,303 @@ std::uint64_t pair_geometry_hash(const std::vector<ContactCaseSet>& cases) {
       for (int k = 0; k < 3; ++k) hash_double(h, p.oracle.normal[k]);
     }
   return h;
+}
+
+// ---------------------------------------------------------------- stability sweeps
+
+namespace {
+
+namespace stol = stability_tol;
+
+// Sweep values (log spaced; size_ratio in half-decades, 10^(k/2) to 17 digits).
+const std::vector<double> kDepthValues = {1e-8, 1e-7, 1e-6, 1e-5, 1e-4, 1e-3, 1e-2, 1e-1, 0.3};
+const std::vector<double> kAngleValues = {1e-2, 1e-3, 1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-9};
+const std::vector<double> kSliverValues = {1e-1, 1e-2, 1e-3, 1e-4, 1e-5, 1e-6};
+const std::vector<double> kRatioValues = {1.0,    3.1622776601683795, 10.0,   31.622776601683793, 100.0,
+                                          316.22776601683796, 1000.0, 3162.2776601683795, 1e4};
+const std::vector<double> kDistanceValues = {1.0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6};
+
+bool covered_by_target(double overlap) { return overlap >= stol::kTargetOverlap * (1.0 - stol::kNominalSlack); }
+
+// A unit vector in the xy plane (a tilt axis inside a cube's top face), from a random unit vector.
+Vec3 in_face_axis(Rng& rng) {
+  Vec3 v = rng.unit_vector();
+  v.z() = 0.0;
+  const double n = v.norm();
+  return n > 0.0 ? Vec3(v / n) : Vec3(Vec3::UnitX());
+}
+
+}  // namespace
+
+std::vector<std::string> stability_sweep_names() {
+  return {"overlap_depth", "face_angle", "sliver_thickness", "size_ratio", "origin_distance"};
+}
+
+CaseStatus make_stability_sweeps(const ContactCaseOptions& opt, std::vector<StabilitySweep>& out,
+                                 std::string& message) {
+  out.clear();
+  ConvexPolyhedron cube;
+  if (!make_box(Vec3(0.5, 0.5, 0.5), cube)) {
+    message = "could not build the unit cube";
+    return CaseStatus::kGrainFailed;
+  }
+  const double cube_d = diameter(cube);
+  const std::uint64_t golden = 0x9E3779B97F4A7C15ULL;
+  const std::uint64_t sweep_stride = 0x100;   // cell seeds: opt.seed ^ golden * (sweep_stride * (sweep+1) + cell)
+  std::ostringstream why;
+
+  // The overlap-1% random pairs that origin_distance translates (built once, then shifted per cell).
+  ContactCaseSet base{"base", false, {}};
+  {
+    Rng rng(opt.seed ^ (golden * (sweep_stride * 6)));
+    for (int i = 0; i < opt.pairs; ++i) {
+      ContactPairCase p;
+      const CaseStatus s = random_pair(rng, opt, -stol::kSweepOverlap, 1.0, p);
+      if (s != CaseStatus::kOk) {
+        why << "sweep origin_distance, base pair " << i << ": " << to_string(s);
+        message = why.str();
+        return s;
+      }
+      base.pairs.push_back(std::move(p));
+    }
+  }
+
+  const std::vector<std::string> names = stability_sweep_names();
+  for (std::size_t si = 0; si < names.size(); ++si) {
+    StabilitySweep sw;
+    sw.name = names[si];
+    if (sw.name == "overlap_depth") {
+      sw.values = kDepthValues;
+      sw.unit = "overlap / d";
+      sw.setup = "random grains, overlap = value * d (d = circumscribed diameter of A)";
+    } else if (sw.name == "face_angle") {
+      sw.values = kAngleValues;
+      sw.unit = "rad";
+      sw.setup = "two unit cubes, B's bottom face tilted by value against A's top face (random in-face axis), "
+                 "lateral offset up to 0.4, overlap 1% of d, pair randomly rotated";
+    } else if (sw.name == "sliver_thickness") {
+      sw.values = kSliverValues;
+      sw.unit = "thickness / d";
+      sw.setup = "0.5 x 0.5 x t box face-down on a unit cube (d = cube's diameter), t = value * d, overlap 10% of t, "
+                 "lateral offset up to 0.2, pair randomly rotated";
+    } else if (sw.name == "size_ratio") {
+      sw.values = kRatioValues;
+      sw.unit = "d_A / d_B (nominal)";
+      sw.setup = "random grains, B's half-axes divided by value, overlap 1% of B's d; errors and floors scaled by B's d";
+    } else {
+      sw.values = kDistanceValues;
+      sw.unit = "distance / d";
+      sw.setup = "random grains at overlap 1% of d, both translated value * d from the origin (random direction)";
+    }
+    for (std::size_t ci = 0; ci < sw.values.size(); ++ci) {
+      const double v = sw.values[ci];
+      double overlap = stol::kSweepOverlap;
+      if (sw.name == "overlap_depth") overlap = v;
+      if (sw.name == "sliver_thickness") overlap = v * stol::kSliverOverlapRatio;
+      sw.overlap.push_back(overlap);
+      sw.target.push_back(covered_by_target(overlap));
+
+      Rng rng(opt.seed ^ (golden * (sweep_stride * (si + 1) + ci)));
+      ContactCaseSet cell;
+      std::ostringstream cell_name;
+      cell_name << sw.name << "=" << v;
+      cell.name = cell_name.str();
+      for (int i = 0; i < opt.pairs; ++i) {
+        ContactPairCase p;
+        CaseStatus s = CaseStatus::kOk;
+        if (sw.name == "overlap_depth") {
+          // A flat grain of few vertices may not reach the deepest overlaps even with coincident centroids
+          // (no bracket): a fresh pair is drawn then. The cell holds the pairs that can overlap that much.
+          s = random_pair(rng, opt, -v, 1.0, p);
+          for (int attempt = 1; s == CaseStatus::kSearchFailed && attempt < stol::kPairAttempts; ++attempt)
+            s = random_pair(rng, opt, -v, 1.0, p);
+        } else if (sw.name == "face_angle") {
+          p.a = cube;
+          p.b = cube;
+          p.pose_a = Pose{};
+          p.pose_b = Pose{};
+          p.pose_b.rotation = axis_angle_small(in_face_axis(rng), v);
+          const Vec3 start = lateral(rng, stol::kCubeLateral, 0.0);
+          s = place_at_gap(p, start, Vec3::UnitZ(), -stol::kSweepOverlap * cube_d, cube_d, 4.0 * cube_d);
+          if (s == CaseStatus::kOk) s = rotate_pair_and_finish(rng, p);
+        } else if (sw.name == "sliver_thickness") {
+          const double t = v * cube_d;
+          ConvexPolyhedron sliver;
+          if (!make_box(Vec3(0.25, 0.25, 0.5 * t), sliver)) {
+            s = CaseStatus::kGrainFailed;
+          } else {
+            p.a = cube;
+            p.b = std::move(sliver);
+            p.pose_a = Pose{};
+            p.pose_b = Pose{};
+            p.pose_b.translation = lateral(rng, stol::kSliverLateral, 0.5 + 0.5 * t - overlap * cube_d);
+            s = rotate_pair_and_finish(rng, p);
+          }
+        } else if (sw.name == "size_ratio") {
+          s = random_pair(rng, opt, -stol::kSweepOverlap, 1.0 / v, p, true);
+          for (int attempt = 1; s == CaseStatus::kSearchFailed && attempt < stol::kPairAttempts; ++attempt)
+            s = random_pair(rng, opt, -stol::kSweepOverlap, 1.0 / v, p, true);
+          p.d = diameter(p.b);
+        } else {
+          p = base.pairs[static_cast<std::size_t>(i)];
+          const Vec3 shift = v * p.d * rng.unit_vector();
+          p.pose_a.translation += shift;
+          p.pose_b.translation += shift;
+          s = finish_with_oracle(p);
+        }
+        if (s != CaseStatus::kOk) {
+          why << "sweep " << cell.name << ", pair " << i << ": " << to_string(s);
+          message = why.str();
+          return s;
+        }
+        cell.pairs.push_back(std::move(p));
+      }
+      sw.cells.push_back(std::move(cell));
+    }
+    out.push_back(std::move(sw));
+  }
+  return CaseStatus::kOk;
+}
+
+// ---------------------------------------------------------------- evaluation against the oracle
+
+std::optional<double> percentile(std::vector<double> v, double q) {
+  if (v.empty()) return std::nullopt;
+  std::sort(v.begin(), v.end());
+  auto rank = static_cast<std::size_t>(std::ceil(q * static_cast<double>(v.size())));
+  rank = std::clamp<std::size_t>(rank, 1, v.size());
+  return v[rank - 1];
+}
+
+PairComparison compare_with_oracle(const ContactPairCase& p, bool absolute_gap_error, const ContactResult& r) {
+  PairComparison c;
+  c.status_ok = r.status == ContactStatus::kOk;
+  if (!c.status_ok) {
+    c.failure = crush::to_string(r.status);
+    return c;
+  }
+  c.points = r.point_count;
+  const bool gap_measured = std::isfinite(r.gap);
+  if (gap_measured || r.point_count > 0)
+    c.normal_err = std::atan2(r.normal.cross(p.oracle.normal).norm(), r.normal.dot(p.oracle.normal));
+  if (gap_measured) {
+    const double diff = std::abs(r.gap - p.oracle.gap);
+    c.gap_err = absolute_gap_error ? diff / p.d : diff / std::max(std::abs(p.oracle.gap), tol::kGapErrorFloor * p.d);
+  }
+  c.missed_overlap = p.oracle.gap < -tol::kOverlapFloor * p.d && r.gap > 0.0;
+  if (c.missed_overlap)
+    c.failure = "missed_overlap";
+  else if (c.normal_err && *c.normal_err > tol::kNormalOff)
+    c.failure = "normal_off";
+  else if (c.gap_err && *c.gap_err > tol::kGapOff)
+    c.failure = "gap_off";
+  return c;
+}
+
+MethodRun run_method(const ref::ContactMethod& method, const ContactCaseSet& set, int repeats) {
+  using clock = std::chrono::steady_clock;
+  const std::size_t n = set.pairs.size();
+  std::vector<std::unique_ptr<ref::PreparedShape>> prep_a, prep_b;
+  for (const ContactPairCase& p : set.pairs) {
+    prep_a.push_back(method.prepare(p.a));
+    prep_b.push_back(method.prepare(p.b));
+  }
+  std::vector<std::vector<double>> ns(n);
+  MethodRun run;
+  run.results.resize(n);
+  for (int rep = 0; rep < repeats; ++rep)
+    for (std::size_t i = 0; i < n; ++i) {
+      const ContactPairCase& p = set.pairs[i];
+      std::unique_ptr<ref::PairCache> cache;
+      if (p.has_previous) {
+        cache = method.make_cache();
+        if (cache) method.query(*prep_a[i], p.prev_pose_a, *prep_b[i], p.prev_pose_b, cache.get());
+      }
+      const auto t0 = clock::now();
+      const ContactResult r = method.query(*prep_a[i], p.pose_a, *prep_b[i], p.pose_b, cache.get());
+      const auto t1 = clock::now();
+      ns[i].push_back(static_cast<double>(std::chrono::duration_cast<std::chrono::nanoseconds>(t1 - t0).count()));
+      run.results[i] = r;
+    }
+  for (std::size_t i = 0; i < n; ++i) run.ns.push_back(ns[i].empty() ? 0.0 : *percentile(ns[i], 0.5));
+  return run;
+}
+
+// ---------------------------------------------------------------- the common plane's knobs
+
+namespace {
+
+// The common plane behind the reference interface with its options set (cf. reference/common_plane_method.cpp,
+// which always runs the defaults).
+class KnobShape final : public ref::PreparedShape {
+ public:
+  explicit KnobShape(const ConvexPolyhedron& s) : PreparedShape(s) {}
+};
+
+class CommonPlaneKnobMethod final : public ref::ContactMethod {
+ public:
+  CommonPlaneKnobMethod(std::string name, const CommonPlaneOptions& options, bool use_warm_start)
+      : name_(std::move(name)), options_(options), use_warm_start_(use_warm_start) {}
+  std::string name() const override { return name_; }
+  bool has_manifold() const override { return options_.manifold; }
+  std::unique_ptr<ref::PreparedShape> prepare(const ConvexPolyhedron& body_shape) const override {
+    return std::make_unique<KnobShape>(body_shape);
+  }
+  std::unique_ptr<ref::PairCache> make_cache() const override {
+    return std::make_unique<ref::CommonPlanePairCache>();
+  }
+  ContactResult query(const ref::PreparedShape& a, const Pose& pose_a, const ref::PreparedShape& b,
+                      const Pose& pose_b, ref::PairCache* cache) const override {
+    if (!ref::detail::pose_is_finite(pose_a) || !ref::detail::pose_is_finite(pose_b)) {
+      ContactResult r;
+      r.status = ContactStatus::kInvalidInput;
+      return r;
+    }
+    auto* cp = dynamic_cast<ref::CommonPlanePairCache*>(cache);
+    CommonPlaneOptions o = options_;
+    o.warm_start = use_warm_start_ && cp != nullptr;
+    return ref::detail::checked(
+        common_plane_contact(a.shape(), pose_a, b.shape(), pose_b, o, cp ? &cp->cache : nullptr), false);
+  }
+
+ private:
+  std::string name_;
+  CommonPlaneOptions options_;
+  bool use_warm_start_;
+};
+
+constexpr const char* kKnobPrefix = "common_plane[";
+
+}  // namespace
+
+std::vector<std::string> common_plane_knob_names() {
+  return {"common_plane[tol=1e-1]", "common_plane[tol=1e-2]", "common_plane[tol=1e-3]", "common_plane[tol=1e-4]",
+          "common_plane[tol=1e-6]", "common_plane[tol=1e-8]", "common_plane[cold]",     "common_plane[no_manifold]"};
+}
+
+std::unique_ptr<ref::ContactMethod> make_method(const std::string& name) {
+  if (auto m = ref::make_contact_method(name)) return m;
+  const std::string prefix = kKnobPrefix;
+  if (name.size() <= prefix.size() + 1 || name.compare(0, prefix.size(), prefix) != 0 || name.back() != ']')
+    return nullptr;
+  const std::string knob = name.substr(prefix.size(), name.size() - prefix.size() - 1);
+  CommonPlaneOptions o;
+  if (knob == "cold") return std::make_unique<CommonPlaneKnobMethod>(name, o, false);
+  if (knob == "no_manifold") {
+    o.manifold = false;
+    return std::make_unique<CommonPlaneKnobMethod>(name, o, true);
+  }
+  const std::string tol_key = "tol=";
+  if (knob.compare(0, tol_key.size(), tol_key) == 0) {
+    const std::string text = knob.substr(tol_key.size());
+    char* end = nullptr;
+    const double x = std::strtod(text.c_str(), &end);
+    if (text.empty() || end != text.c_str() + text.size() || !std::isfinite(x) || !(x > 0.0)) return nullptr;
+    o.tolerance = x;
+    o.gjk_tolerance = x;
+    return std::make_unique<CommonPlaneKnobMethod>(name, o, true);
+  }
+  return nullptr;
 }
 
 }  // namespace crush::app

@@ -125,7 +125,8 @@ ContactResult common_plane_contact_with_stats(const ConvexPolyhedron& a, const P
   ContactResult res;
   CommonPlaneStats st;
   if (!finite_pose(pose_a) || !finite_pose(pose_b) || !std::isfinite(options.manifold_tolerance) ||
-      options.manifold_tolerance < 0.0) {
+      options.manifold_tolerance < 0.0 || !std::isfinite(options.tolerance) || options.tolerance < 0.0 ||
+      !std::isfinite(options.gjk_tolerance) || options.gjk_tolerance < 0.0) {
     res.status = ContactStatus::kInvalidInput;
     if (stats) *stats = st;
     return res;
@@ -143,6 +144,8 @@ ContactResult common_plane_contact_with_stats(const ConvexPolyhedron& a, const P
   pair.r = ra.transpose() * rb;
   pair.t = ra.transpose() * (pose_b.translation - pose_a.translation);   // the one far-origin cancellation
   pair.scale = std::sqrt(std::max(max_radius2(a), max_radius2(b)));
+  pair.epa_stop = options.tolerance;
+  pair.gjk_relative = options.gjk_tolerance;
   if (!(pair.scale > 0.0) || !std::isfinite(pair.scale)) {
     res.status = ContactStatus::kDegenerate;
     if (stats) *stats = st;

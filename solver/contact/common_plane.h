@@ -20,6 +20,7 @@
 #include <cstdint>
 
 #include "solver/common/types.h"
+#include "solver/contact/contact_tolerances.h"
 #include "solver/contact/contact_types.h"
 #include "solver/geometry/polyhedron.h"
 
@@ -30,10 +31,15 @@ struct CommonPlaneOptions {
   bool manifold = true;
   // Use and refresh the per-pair cache (the previous step's plane).
   bool warm_start = true;
-  // Relative accuracy of the plane search, as a fraction of the smaller body's size.
-  // (Not used: GJK and EPA stop on the certificates of contact_tolerances.h, kGjkRelative and kEpaStop,
-  // which are tighter. Kept for the API.)
-  double tolerance = 1e-12;
+  // Stop tolerance of the penetration search (EPA): it stops when the depth is bracketed to within
+  // tolerance * s (s = the larger circumscribed radius about the body origins). Unit: fraction of s.
+  // The default is the certificate constant contact_tol::kEpaStop (exact to rounding); larger values trade
+  // accuracy for fewer iterations (the speed-accuracy chart of `crushbench contact-check --knobs`).
+  double tolerance = contact_tol::kEpaStop;
+  // Stop tolerance of the distance search (GJK) for separated pairs: it stops when the duality gap bounds
+  // the distance error by gjk_tolerance * distance (or by contact_tol::kGjkAbsolute * s). Unit: ratio.
+  // Default contact_tol::kGjkRelative. On polytopes GJK usually stops earlier, exactly.
+  double gjk_tolerance = contact_tol::kGjkRelative;
   // Cap on GJK and on EPA iterations each; reaching it sends the query to the exhaustive fallback.
   int max_iterations = 64;
   // Features within this fraction of the size of the plane join the manifold (face-face -> area).

@@ -26,7 +26,7 @@ inline constexpr double kSamePoint = 1e-6;
 
 // GJK distance: stop when the duality gap |v|^2 - v . w is below this fraction of |v|^2 (the
 // distance is then known to a relative 1e-14/2; on polytopes GJK usually stops earlier, exactly, when the
-// support point is already in the simplex). Unit: ratio.
+// support point is already in the simplex). Unit: ratio. The default of CommonPlaneOptions::gjk_tolerance.
 inline constexpr double kGjkRelative = 1e-14;
 
 // GJK distance, absolute part of the stop test: the lower bound v . w / |v| within this fraction of s of
@@ -41,6 +41,7 @@ inline constexpr double kTouching = 1e-12;
 
 // EPA stops when the support value along the closest face's normal exceeds that face's plane offset by
 // at most this fraction of s: the depth is then bracketed to within it (certificate). Unit: fraction of s.
+// The default of CommonPlaneOptions::tolerance.
 inline constexpr double kEpaStop = 1e-13;
 
 // Warm start: a cached EPA polytope, re-evaluated after the bodies moved, is reused only if it is still

@@ -250,7 +250,7 @@ bool epa_refresh(Pair& pair, EpaPolytope& poly) {
 
 EpaResult epa_run(Pair& pair, EpaPolytope& poly, int max_iterations) {
   EpaResult res;
-  const double eps_stop = contact_tol::kEpaStop * pair.scale;
+  const double eps_stop = pair.epa_stop * pair.scale;
   const double eps_visible = contact_tol::kTie * pair.scale;
   int pass = 0;
   for (int it = 0; it < max_iterations; ++it) {

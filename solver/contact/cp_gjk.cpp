@@ -185,7 +185,7 @@ GjkResult gjk_distance(Pair& pair, const Simplex& start, int max_iterations) {
     for (int k = 0; k < s.count; ++k) known = known || same_point(w, s.pts[k]);
     // Duality gap: |v| - (v . w)/|v| bounds the distance error from above (v . w / |v| is a lower bound).
     const double vn = std::sqrt(vv);
-    if (known || vv - v.dot(w.p) <= vn * std::max(contact_tol::kGjkRelative * vn, contact_tol::kGjkAbsolute * pair.scale)) {
+    if (known || vv - v.dot(w.p) <= vn * std::max(pair.gjk_relative * vn, contact_tol::kGjkAbsolute * pair.scale)) {
       res.outcome = GjkOutcome::kSeparated;
       res.v = v;
       res.simplex = s;

@@ -7,6 +7,7 @@
 #include <cstdint>
 
 #include "solver/common/types.h"
+#include "solver/contact/contact_tolerances.h"
 #include "solver/geometry/polyhedron.h"
 
 namespace crush::cp {
@@ -71,6 +72,10 @@ struct Pair {
   int hint_a = 0;              // hill-climbing starts: the last support vertices
   int hint_b = 0;
   int support_calls = 0;
+  // Stop tolerances of the searches (CommonPlaneOptions::tolerance and gjk_tolerance; defaults are the
+  // certificate constants of contact_tolerances.h).
+  double epa_stop = contact_tol::kEpaStop;        // fraction of scale
+  double gjk_relative = contact_tol::kGjkRelative;   // ratio of the distance
 
   Vec3 b_vertex(int ib) const { return r * b->vertex(ib) + t; }
   Vec3 point(int ia, int ib) const { return b_vertex(ib) - a->vertex(ia); }

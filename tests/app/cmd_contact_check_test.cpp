@@ -138,6 +138,34 @@ TEST(ContactCheck, TableListsEveryCase) {
   EXPECT_EQ(r.out.find("fcl_indep"), std::string::npos);
 }
 
+// --knobs: the common plane with one option changed, as pseudo-methods next to the references.
+TEST(ContactCheck, KnobsAddCommonPlanePseudoMethods) {
+  const auto j = run_json("--pairs 4 --seed 5 --vertices 30 --methods common_plane --knobs", "knobs");
+  ASSERT_TRUE(j.is_object());
+  for (const char* m : {"common_plane", "common_plane[tol=1e-1]", "common_plane[tol=1e-2]", "common_plane[tol=1e-4]",
+                        "common_plane[tol=1e-8]", "common_plane[cold]", "common_plane[no_manifold]"})
+    EXPECT_TRUE(j["methods"].contains(m)) << m;
+  const auto& cp = j["methods"]["common_plane"]["cases"];
+  // Switching off the warm start or the manifold changes no normal and no gap (the same exact search).
+  for (const char* knob : {"common_plane[cold]", "common_plane[no_manifold]"})
+    for (const char* c : {"shallow", "deep", "warm", "face_face"}) {
+      const auto& k = j["methods"][knob]["cases"][c];
+      EXPECT_EQ(k["normal_err_p99"], cp[c]["normal_err_p99"]) << knob << " " << c;
+      EXPECT_EQ(k["gap_err_p99"], cp[c]["gap_err_p99"]) << knob << " " << c;
+    }
+  EXPECT_EQ(j["methods"]["common_plane[no_manifold]"]["cases"]["face_face"]["points_mean"].get<double>(), 0.0);
+  // The tolerance: 1e-8 s is still exact on polytopes (EPA ends on its exact test first); 1e-1 s is not.
+  EXPECT_LE(j["methods"]["common_plane[tol=1e-8]"]["cases"]["deep"]["gap_err_p99"].get<double>(), 1e-6);
+  EXPECT_GT(j["methods"]["common_plane[tol=1e-1]"]["cases"]["deep"]["gap_err_p99"].get<double>(), 1e-6);
+}
+
+TEST(ContactCheck, KnobByNameInMethods) {
+  const auto j = run_json("--pairs 2 --seed 1 --vertices 8 --methods 'common_plane[tol=3e-2]'", "knob_name");
+  ASSERT_TRUE(j.is_object());
+  EXPECT_EQ(j["methods"].size(), 1u);
+  EXPECT_TRUE(j["methods"].contains("common_plane[tol=3e-2]"));
+}
+
 struct BadFlag {
   const char* args;
   const char* must_mention;
@@ -162,6 +190,9 @@ INSTANTIATE_TEST_SUITE_P(
                       BadFlag{"contact-check --half-axes 1,0,1", "0"},
                       BadFlag{"contact-check --half-axes 1,1", "half-axes"},
                       BadFlag{"contact-check --pairs 1 --vertices 8 --json /nonexistent_dir/x.json", "cannot write"},
+                      BadFlag{"contact-check --pairs 1 --methods 'common_plane[tol=abc]'", "tol=abc"},
+                      BadFlag{"contact-check --pairs 1 --methods 'common_plane[tol=0]'", "tol=0"},
+                      BadFlag{"contact-check --pairs 1 --methods 'common_plane[warm]'", "common_plane[warm]"},
                       BadFlag{"contact-check --bogus", "--bogus"}));
 
 }  // namespace

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "solver/common/rng.h"
+#include "solver/contact/contact_tolerances.h"
 #include "solver/geometry/random_grain.h"
 
 namespace crush {
@@ -535,6 +536,89 @@ TEST(CommonPlane, BadInput) {
   const ContactResult r = common_plane_contact(c, Pose(), c, Pose());
   EXPECT_EQ(r.status, ContactStatus::kOk);
   EXPECT_NEAR(r.gap, -1.0, 1e-14);
+}
+
+// ---------------------------------------------------------------- the stop tolerance knobs
+// CommonPlaneOptions::tolerance (EPA) and gjk_tolerance (GJK) default to the certificate constants, so a
+// default query is the exact search of the tests above.
+TEST(CommonPlaneTolerance, DefaultsAreTheCertificateConstants) {
+  const CommonPlaneOptions o;
+  EXPECT_EQ(o.tolerance, contact_tol::kEpaStop);
+  EXPECT_EQ(o.gjk_tolerance, contact_tol::kGjkRelative);
+}
+
+// A loose tolerance stops EPA earlier but inside its certificate: the reported depth is the upper bound of a
+// bracket narrower than tolerance * s, so |gap - gap_exact| <= tolerance * s (+ the exact search's own 1e-13 s).
+// It must also do something: fewer EPA iterations in total and a gap error above rounding on some pair. On
+// polytopes EPA usually ends on its exact test (the support point is already a vertex of the closest face), so
+// the knob bites only from about 1e-2 s on (measured here: 1e-3 changed nothing on these 30 pairs, 1e-2 saved
+// 16 of 293 iterations, 1e-1 saved 77).
+TEST(CommonPlaneTolerance, LooseEpaToleranceStaysInsideItsBracket) {
+  constexpr double kLoose = 1e-2;
+  Rng rng(404);
+  int iterations_exact = 0, iterations_loose = 0, visibly_inexact = 0;
+  for (int k = 0; k < 30; ++k) {
+    const ConvexPolyhedron a = grain(30, rng.next_u64());
+    const ConvexPolyhedron b = grain(30, rng.next_u64());
+    const double s = std::max(a.max_distance_from(Vec3::Zero()), b.max_distance_from(Vec3::Zero()));
+    const Pose pb = place(a, b, rng.unit_vector(), rng.rotation(), -0.2 * 2.0 * s);
+    CommonPlaneOptions exact, loose;
+    loose.tolerance = kLoose;
+    CommonPlaneStats se, sl;
+    const ContactResult re = common_plane_contact_with_stats(a, Pose(), b, pb, exact, nullptr, &se);
+    const ContactResult rl = common_plane_contact_with_stats(a, Pose(), b, pb, loose, nullptr, &sl);
+    ASSERT_EQ(re.status, ContactStatus::kOk);
+    ASSERT_EQ(rl.status, ContactStatus::kOk);
+    ASSERT_LT(re.gap, 0.0);
+    EXPECT_LE(std::fabs(rl.gap - re.gap), kLoose * s + 1e-12 * s) << "pair " << k;
+    // The depth reported is an upper bound: never shallower than the exact depth (beyond rounding).
+    EXPECT_LE(rl.gap, re.gap + 1e-12 * s) << "pair " << k;
+    iterations_exact += se.epa_iterations;
+    iterations_loose += sl.epa_iterations;
+    visibly_inexact += std::fabs(rl.gap - re.gap) > 1e-12 * s;
+  }
+  EXPECT_LT(iterations_loose, iterations_exact);
+  EXPECT_GT(visibly_inexact, 0);
+}
+
+// GJK's knob on separated pairs: the distance is within gjk_tolerance of the exact one (relative), plus the
+// absolute rounding floor kGjkAbsolute * s.
+TEST(CommonPlaneTolerance, LooseGjkToleranceStaysInsideItsBound) {
+  constexpr double kLoose = 1e-3;
+  Rng rng(505);
+  for (int k = 0; k < 30; ++k) {
+    const ConvexPolyhedron a = grain(30, rng.next_u64());
+    const ConvexPolyhedron b = grain(30, rng.next_u64());
+    const double s = std::max(a.max_distance_from(Vec3::Zero()), b.max_distance_from(Vec3::Zero()));
+    const Pose pb = place(a, b, rng.unit_vector(), rng.rotation(), 0.05 * 2.0 * s);
+    CommonPlaneOptions loose;
+    loose.gjk_tolerance = kLoose;
+    const ContactResult re = common_plane_contact(a, Pose(), b, pb);
+    const ContactResult rl = common_plane_contact(a, Pose(), b, pb, loose);
+    ASSERT_EQ(rl.status, ContactStatus::kOk);
+    ASSERT_GT(re.gap, 0.0);
+    // GJK's iterate |v| is an upper bound of the distance; the duality gap bounds its excess.
+    EXPECT_LE(std::fabs(rl.gap - re.gap), kLoose * re.gap + 1e-12 * s) << "pair " << k;
+  }
+}
+
+TEST(CommonPlaneTolerance, BadToleranceIsInvalidInput) {
+  const ConvexPolyhedron c = box(0.5, 0.5, 0.5);
+  const Pose pb = pose(Vec3(0.1, 0.0, 0.95));
+  for (double bad : {-1e-6, std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::infinity()}) {
+    CommonPlaneOptions o1, o2;
+    o1.tolerance = bad;
+    o2.gjk_tolerance = bad;
+    EXPECT_EQ(common_plane_contact(c, Pose(), c, pb, o1).status, ContactStatus::kInvalidInput) << bad;
+    EXPECT_EQ(common_plane_contact(c, Pose(), c, pb, o2).status, ContactStatus::kInvalidInput) << bad;
+  }
+  // Zero is allowed: EPA and GJK then stop only on their exact tests (or the fallback answers).
+  CommonPlaneOptions zero;
+  zero.tolerance = 0.0;
+  zero.gjk_tolerance = 0.0;
+  const ContactResult r = common_plane_contact(c, Pose(), c, pb, zero);
+  ASSERT_EQ(r.status, ContactStatus::kOk);
+  EXPECT_NEAR(r.gap, -0.05, 1e-14);
 }
 
 }  // namespace
