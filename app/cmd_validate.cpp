@@ -50,6 +50,7 @@ struct ValidateOptions {
   std::string data_dir = CRUSHBENCH_DATA_DIR;
   std::string python = CRUSHBENCH_PYTHON_EXE;
   std::vector<std::string> only;
+  std::vector<std::string> set_single, set_bed;   // --set-single / --set-bed key=value on the tier's scenes
   bool no_plots = false;
 };
 
@@ -82,8 +83,8 @@ int run_validate(const ValidateOptions& o) {
   const bool full = tier == Tier::kFull;
   TierScenes scenes;
   try {
-    scenes.single_grain = io::resolve_scene(o.data_dir + (full ? "/scenes/single_grain.toml" : "/scenes/single_grain_ci.toml"), {}, nullptr);
-    scenes.packed_bed = io::resolve_scene(o.data_dir + (full ? "/scenes/packed_bed.toml" : "/scenes/packed_bed_ci.toml"), {}, nullptr);
+    scenes.single_grain = io::resolve_scene(o.data_dir + (full ? "/scenes/single_grain.toml" : "/scenes/single_grain_ci.toml"), o.set_single, nullptr);
+    scenes.packed_bed = io::resolve_scene(o.data_dir + (full ? "/scenes/packed_bed.toml" : "/scenes/packed_bed_ci.toml"), o.set_bed, nullptr);
   } catch (const std::exception& e) {
     throw app::UsageError(e.what());
   }
@@ -134,6 +135,7 @@ int run_validate(const ValidateOptions& o) {
   json report;
   report["tier"] = o.tier;
   report["version"] = CRUSHBENCH_VERSION;
+  report["overrides"] = {{"single_grain", o.set_single}, {"packed_bed", o.set_bed}};
   report["cases"] = json::object();
   if (ranks > 1) report["mpi_ranks"] = ranks;
   json figures = json::array();
@@ -218,6 +220,13 @@ const bool registered = crush::app::register_command(
        sub.add_option("--out", o->out, "output folder for report.json, report.md and figures")->required();
        sub.add_option("--data", o->data_dir, "the data/ folder (scenes, published values)");
        sub.add_option("--case", o->only, "run only these cases (repeatable)");
+       sub.add_option("--set-single", o->set_single,
+                      "override a key of the tier's single-grain scene (key=value, as run --set); for reduction sweeps")
+           ->expected(1)
+           ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
+       sub.add_option("--set-bed", o->set_bed, "override a key of the tier's packed-bed scene (key=value)")
+           ->expected(1)
+           ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
        sub.add_flag("--no-plots", o->no_plots, "skip the PNG figures");
        return [o]() { return run_validate_once(*o); };
      }});
