@@ -166,6 +166,31 @@ TEST(Checkpoint, DamagedFilesAreRefused) {
   EXPECT_EQ(decode_checkpoint(good.substr(0, 10), out, why), CheckpointStatus::kTruncated);
 }
 
+// The checkpoint the runner would write for `sim` (Run::checkpoint without the runner state).
+Checkpoint checkpoint_of(const Simulation& sim, const Scene& scene) {
+  Checkpoint ck;
+  ck.scene_toml = scene_to_toml(scene);
+  ck.sim = sim.state();
+  ck.world = sim.world().state();
+  ck.bodies = sim.world().bodies();
+  ck.events = sim.breaks();
+  ck.warm = sim.world().warm_start_state();
+  return ck;
+}
+
+// Same steps, time, and every body's position and velocities to the bit.
+bool same_world_bits(const World& a, const World& b) {
+  if (a.bodies().size() != b.bodies().size() || a.step_count() != b.step_count() || !same(a.time(), b.time()))
+    return false;
+  for (std::size_t i = 0; i < a.bodies().size(); ++i) {
+    const Body &x = a.bodies()[i], &y = b.bodies()[i];
+    if (!same(x.pose.translation, y.pose.translation) || !same(x.velocity, y.velocity) ||
+        !same(x.angular_velocity, y.angular_velocity))
+      return false;
+  }
+  return true;
+}
+
 // Restoring a Simulation from a decoded checkpoint and stepping on gives the same bits as never
 // stopping, with warm start off and on (then the checkpoint carries the warm-start impulses and the
 // common-plane caches). With warm start on, a restore that drops that memory must differ: the check that
@@ -186,13 +211,7 @@ bool continue_from_checkpoint(bool warm, bool restore_warm) {
   EXPECT_EQ(Simulation::build(s, a, why), BuildStatus::kOk) << why;
   for (int i = 0; i < 30; ++i) a->step();  // the stack settles on the plate
   EXPECT_GT(a->world().contacts().size(), 0u);  // so the continuation exercises the contact solver
-  Checkpoint ck;
-  ck.scene_toml = scene_to_toml(s);
-  ck.sim = a->state();
-  ck.world = a->world().state();
-  ck.bodies = a->world().bodies();
-  ck.events = a->breaks();
-  ck.warm = a->world().warm_start_state();
+  const Checkpoint ck = checkpoint_of(*a, s);
   if (warm) {
     EXPECT_FALSE(ck.warm.impulses.empty());
     EXPECT_FALSE(ck.warm.planes.empty());
@@ -213,14 +232,7 @@ bool continue_from_checkpoint(bool warm, bool restore_warm) {
     a->step();
     b->step();
   }
-  bool same_bits = a->world().bodies().size() == b->world().bodies().size() &&
-                   a->world().step_count() == b->world().step_count() && same(a->world().time(), b->world().time());
-  for (std::size_t i = 0; same_bits && i < a->world().bodies().size(); ++i) {
-    const Body &x = a->world().bodies()[i], &y = b->world().bodies()[i];
-    same_bits = same(x.pose.translation, y.pose.translation) && same(x.velocity, y.velocity) &&
-                same(x.angular_velocity, y.angular_velocity);
-  }
-  return same_bits;
+  return same_world_bits(a->world(), b->world());
 }
 
 TEST(Checkpoint, RestoredSimulationContinuesBitIdentically) { EXPECT_TRUE(continue_from_checkpoint(false, true)); }
@@ -263,13 +275,7 @@ TEST(Checkpoint, ContinuationAfterASplitIsBitIdentical) {
   a->mutable_world().replace_with_pair(0, lo, hi);
   for (int i = 0; i < 20; ++i) a->step();
   ASSERT_GT(a->world().contacts().size(), 0u);
-  Checkpoint ck;
-  ck.scene_toml = scene_to_toml(s);
-  ck.sim = a->state();
-  ck.world = a->world().state();
-  ck.bodies = a->world().bodies();
-  ck.events = a->breaks();
-  ck.warm = a->world().warm_start_state();
+  const Checkpoint ck = checkpoint_of(*a, s);
   Checkpoint back;
   ASSERT_EQ(decode_checkpoint(encode_checkpoint(ck), back, why), CheckpointStatus::kOk) << why;
   for (std::size_t i = 0; i < back.bodies.size(); ++i) {
@@ -288,13 +294,7 @@ TEST(Checkpoint, ContinuationAfterASplitIsBitIdentical) {
     a->step();
     b->step();
   }
-  ASSERT_EQ(a->world().bodies().size(), b->world().bodies().size());
-  for (std::size_t i = 0; i < a->world().bodies().size(); ++i) {
-    const Body &x = a->world().bodies()[i], &y = b->world().bodies()[i];
-    EXPECT_TRUE(same(x.pose.translation, y.pose.translation)) << i;
-    EXPECT_TRUE(same(x.velocity, y.velocity)) << i;
-    EXPECT_TRUE(same(x.angular_velocity, y.angular_velocity)) << i;
-  }
+  EXPECT_TRUE(same_world_bits(a->world(), b->world()));
 }
 
 }  // namespace

@@ -9,6 +9,8 @@
 #include <sstream>
 #include <string>
 
+#include <gtest/gtest.h>
+
 namespace crush::test {
 
 struct CliResult {
@@ -45,6 +47,21 @@ inline int count_lines(const std::string& s) {
   int n = 0;
   for (char c : s) n += c == '\n';
   return n;
+}
+
+// A bad invocation and a word its error must name (the flag, the key or the value).
+struct BadFlag {
+  const char* args;
+  const char* must_mention;
+};
+
+// The CLI's contract for bad input: exit code 2, one line on stderr naming the culprit, nothing on stdout.
+inline void expect_one_line_usage_error(const BadFlag& f) {
+  const CliResult r = run_crushbench(f.args);
+  EXPECT_EQ(r.exit_code, 2) << r.out << r.err;
+  EXPECT_EQ(count_lines(r.err), 1) << r.err;
+  EXPECT_NE(r.err.find(f.must_mention), std::string::npos) << r.err;
+  EXPECT_TRUE(r.out.empty()) << r.out;
 }
 
 }  // namespace crush::test

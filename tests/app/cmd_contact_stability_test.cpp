@@ -178,20 +178,11 @@ TEST(ContactStability, HeatMapPng) {
   std::remove(png.c_str());
 }
 
-struct BadFlag {
-  const char* args;
-  const char* must_mention;
-};
+using test::BadFlag;
 
 class ContactStabilityBadFlags : public ::testing::TestWithParam<BadFlag> {};
 
-TEST_P(ContactStabilityBadFlags, OneLineErrorAndExitTwo) {
-  const auto r = test::run_crushbench(GetParam().args);
-  EXPECT_EQ(r.exit_code, 2) << r.out << r.err;
-  EXPECT_EQ(test::count_lines(r.err), 1) << r.err;
-  EXPECT_NE(r.err.find(GetParam().must_mention), std::string::npos) << r.err;
-  EXPECT_TRUE(r.out.empty()) << r.out;
-}
+TEST_P(ContactStabilityBadFlags, OneLineErrorAndExitTwo) { test::expect_one_line_usage_error(GetParam()); }
 
 INSTANTIATE_TEST_SUITE_P(
     Cases, ContactStabilityBadFlags,
