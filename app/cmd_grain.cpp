@@ -57,6 +57,7 @@ int run_grain(const GrainOptions& o) {
     j["principal_axes"] = to_json(g.mass.principal_axes);
     j["principal_extents"] = to_json(g.extents);
     j["circumscribed_diameter"] = g.circumscribed_diameter;
+    j["centroid_diameter"] = g.centroid_diameter;
     j["volume_equivalent_diameter"] = g.volume_equivalent_diameter;
     std::cout << std::setprecision(17) << j.dump(2) << "\n";
     return app::kExitOk;
@@ -71,7 +72,8 @@ int run_grain(const GrainOptions& o) {
             << "                            " << g.mass.inertia.row(2) << "\n";
   std::cout << "principal moments I1>=I2>=I3 " << g.mass.principal_moments.transpose() << "\n";
   std::cout << "principal extents a<=b<=c   " << g.extents.transpose() << "\n";
-  std::cout << "circumscribed diameter d    " << g.circumscribed_diameter << "\n";
+  std::cout << "circumscribed diameter d    " << g.circumscribed_diameter << " (smallest enclosing sphere)\n";
+  std::cout << "2 max |vertex - centroid|   " << g.centroid_diameter << "\n";
   std::cout << "volume-equivalent diameter  " << g.volume_equivalent_diameter << "\n";
   return app::kExitOk;
 }

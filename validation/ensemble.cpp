@@ -5,6 +5,8 @@
 #include <cmath>
 #include <cstdio>
 
+#include "solver/geometry/mass_properties.h"
+
 namespace crush::validation {
 
 std::string height_tag(double h_m) {
@@ -48,7 +50,8 @@ RunRecord run_realisation(const Scene& scene, const RecordOptions& options) {
     return rec;
   }
   if (!sim->world().bodies().empty()) {
-    rec.initial_diameter_m = sim->world().bodies()[0].diameter;
+    // The same d as the fragment table's (smallest enclosing sphere), so d / d_initial <= 1 for a part.
+    rec.initial_diameter_m = measure_grain(*sim->world().bodies()[0].shape).circumscribed_diameter;
     rec.initial_volume_m3 = sim->world().bodies()[0].volume;
   }
   std::vector<double> heights = scene.output.snapshot_h_m;

@@ -50,6 +50,7 @@
 //   breakage.weibull_m                  number          finite and > 0
 //   breakage.pf                         number          in (0, 1) (Weibull needs 0 < P_f < 1)
 //   breakage.beta                       number          finite and >= 0
+//   breakage.diameter                   enum            circumscribed (smallest enclosing sphere, the paper) | centroid
 //   breakage.min_volume_m3              number          finite and >= 0
 //   breakage.max_generation             integer         any; < 0 means no cap
 //   breakage.rigid_velocity_inheritance boolean
@@ -545,6 +546,9 @@ std::vector<Key> make_keys() {
   keys.push_back(number_key("breakage.weibull_m", CRUSH_ACC(breakage.weibull_m), Range::kPositive));
   keys.push_back(number_key("breakage.pf", CRUSH_ACC(breakage.pf), Range::kOpenUnit));
   keys.push_back(number_key("breakage.beta", CRUSH_ACC(breakage.beta), Range::kNonNegative));
+  keys.push_back(enum_key("breakage.diameter", CRUSH_ACC(breakage.diameter),
+                          std::vector<std::pair<std::string, GrainDiameter>>{
+                              {"circumscribed", GrainDiameter::kCircumscribed}, {"centroid", GrainDiameter::kCentroid}}));
   keys.push_back(number_key("breakage.min_volume_m3", CRUSH_ACC(breakage.min_volume_m3), Range::kNonNegative));
   keys.push_back(integer_key("breakage.max_generation", CRUSH_ACC(breakage.max_generation), INT_MIN, INT_MAX,
                              "< 0 = no cap"));

@@ -49,6 +49,18 @@ const RuleRegistration* find_rule(const std::string& name) {
 
 }  // namespace
 
+const char* to_string(DiameterMeasure m) {
+  switch (m) {
+    case DiameterMeasure::kCircumscribed: return "circumscribed";
+    case DiameterMeasure::kCentroid: return "centroid";
+  }
+  return "unknown";
+}
+
+double grain_diameter(const GrainMeasures& g, DiameterMeasure m) {
+  return m == DiameterMeasure::kCentroid ? g.centroid_diameter : g.circumscribed_diameter;
+}
+
 void BreakageRule::init_grain(GrainState& /*grain*/, Rng& /*rng*/) const {}
 
 GrainState make_grain_state(const ConvexPolyhedron& shape, int generation, double density) {

@@ -35,15 +35,24 @@
 
 namespace crush {
 
+// Which diameter d enters the Weibull scaling of the criterion.
+enum class DiameterMeasure {
+  kCircumscribed,  // the smallest enclosing sphere of the vertices: the paper's "circumscribed sphere"
+  kCentroid,       // 2 max |v - centroid|: larger by ~10-15% for random grains (kept to measure the choice)
+};
+const char* to_string(DiameterMeasure m);
+double grain_diameter(const GrainMeasures& g, DiameterMeasure m);
+
 struct BreakageParams {
   StrengthParams strength;  // sigma_C, sigma_T, sigma_S, d0, m, P_f (Table I defaults, simulation units)
   double beta = 1.0;        // split-plane exponent (paper: 1); >= 0
+  DiameterMeasure diameter = DiameterMeasure::kCircumscribed;
 };
 
 // What a rule needs to know about one grain. The measures are in the frame of the grain's polyhedron
 // (world or body); the stress passed to decide() must be in that same frame.
 struct GrainState {
-  GrainMeasures measures;           // d = measures.circumscribed_diameter; lambda from measures.extents
+  GrainMeasures measures;           // d from measures (BreakageParams::diameter); lambda from measures.extents
   int generation = 0;               // splits since the original grain
   std::optional<double> pf_sample;  // per-grain failure probability, drawn once by init_grain (random_pf)
 };

@@ -3,13 +3,13 @@
 namespace crush {
 
 BreakDecision decide_mohr_coulomb(const GrainState& grain, const StressState& stress, const StrengthParams& strength,
-                                  double beta) {
+                                  double beta, DiameterMeasure diameter) {
   BreakDecision d;
   if (stress.status != BreakageStatus::kOk) {
     d.status = stress.status;
     return d;
   }
-  const FailureResult f = evaluate_failure(stress.principal, grain.measures.circumscribed_diameter, strength);
+  const FailureResult f = evaluate_failure(stress.principal, grain_diameter(grain.measures, diameter), strength);
   d.status = f.status;
   d.governing = f.governing;
   d.sigma_eff = f.sigma_eff;

@@ -14,7 +14,7 @@ class PaperRule final : public BreakageRule {
   explicit PaperRule(const BreakageParams& p) : params_(p) {}
   const char* name() const override { return "paper"; }
   BreakDecision decide(const GrainState& grain, const StressState& stress, Rng& /*rng*/) const override {
-    return decide_mohr_coulomb(grain, stress, params_.strength, params_.beta);
+    return decide_mohr_coulomb(grain, stress, params_.strength, params_.beta, params_.diameter);
   }
 
  private:

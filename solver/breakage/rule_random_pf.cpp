@@ -35,7 +35,7 @@ class RandomPfRule final : public BreakageRule {
     }
     StrengthParams s = params_.strength;
     s.pf = *grain.pf_sample;
-    return decide_mohr_coulomb(grain, stress, s, params_.beta);
+    return decide_mohr_coulomb(grain, stress, s, params_.beta, params_.diameter);
   }
 
  private:

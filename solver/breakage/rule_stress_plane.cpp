@@ -10,20 +10,21 @@ namespace {
 
 class StressPlaneRule final : public BreakageRule {
  public:
-  explicit StressPlaneRule(const StrengthParams& s) : strength_(s) {}
+  explicit StressPlaneRule(const BreakageParams& p) : strength_(p.strength), diameter_(p.diameter) {}
   const char* name() const override { return "stress_plane"; }
   BreakDecision decide(const GrainState& grain, const StressState& stress, Rng& /*rng*/) const override {
-    return decide_mohr_coulomb(grain, stress, strength_, /*beta=*/0.0);
+    return decide_mohr_coulomb(grain, stress, strength_, /*beta=*/0.0, diameter_);
   }
 
  private:
   StrengthParams strength_;
+  DiameterMeasure diameter_;
 };
 
 MadeRule make_stress_plane_rule(const BreakageParams& p) {
   MadeRule out;
   out.status = validate(p.strength, /*check_pf=*/true);
-  if (out.status == BreakageStatus::kOk) out.rule = std::make_unique<StressPlaneRule>(p.strength);
+  if (out.status == BreakageStatus::kOk) out.rule = std::make_unique<StressPlaneRule>(p);
   return out;
 }
 

@@ -26,4 +26,10 @@ inline constexpr double kHullCoplanarRatio = 1e-9;
 // this fraction of d. Beyond it the planes belong to another shape. Unit: ratio / fraction of d.
 inline constexpr double kStoredPlaneMatch = 1e-9;
 
+// Smallest enclosing sphere: a point counts as inside a trial sphere when it lies at most this fraction
+// of the point set's extent outside it (the support points are on the sphere only up to rounding), and
+// four support points whose tetrahedron has a volume below this fraction of extent^3 are treated as
+// coplanar. Unit: fraction of the extent / of extent^3.
+inline constexpr double kEnclosingSphereSlack = 1e-12;
+
 }  // namespace crush::tol

@@ -18,8 +18,11 @@ struct Body {
   double volume = 0.0;
   double mass = 0.0;
   Vec3 inertia = Vec3::Ones();      // principal moments, the body frame's diagonal (density included)
-  double diameter = 0.0;            // circumscribed diameter d (2 x largest vertex distance from the centroid)
-  double radius = 0.0;              // d / 2: bounding sphere about the centroid
+  // 2 x largest vertex distance from the centroid: the bounding sphere about the body origin, which
+  // contact margins and the broad phase use. The paper's d (smallest enclosing sphere) is
+  // measure_grain(...).circumscribed_diameter, <= this.
+  double diameter = 0.0;
+  double radius = 0.0;              // diameter / 2
   Pose pose;                        // translation = centroid in the world frame
   Vec3 velocity = Vec3::Zero();
   Vec3 angular_velocity = Vec3::Zero();  // world frame

@@ -5,6 +5,8 @@
 
 #include <Eigen/Eigenvalues>
 
+#include "solver/geometry/enclosing_sphere.h"
+
 namespace crush {
 
 MassProperties compute_mass_properties(const ConvexPolyhedron& p, double density) {
@@ -79,7 +81,10 @@ GrainMeasures measure_grain(const ConvexPolyhedron& p, double density) {
     g.extents[k] = ext[order[static_cast<std::size_t>(k)]];
     g.extent_axes.col(k) = g.mass.principal_axes.col(order[static_cast<std::size_t>(k)]);
   }
-  g.circumscribed_diameter = 2.0 * p.max_distance_from(g.mass.centroid);
+  g.centroid_diameter = 2.0 * p.max_distance_from(g.mass.centroid);
+  const EnclosingSphere ball = smallest_enclosing_sphere(p.vertices());
+  // A polyhedron of positive volume has finite vertices; fall back to the centroid measure otherwise.
+  g.circumscribed_diameter = ball.status == EnclosingSphereStatus::kOk ? 2.0 * ball.radius : g.centroid_diameter;
   g.volume_equivalent_diameter = std::cbrt(6.0 * g.mass.volume / M_PI);
   return g;
 }

@@ -28,7 +28,11 @@ struct GrainMeasures {
   // lengths; lambda = a / c). extent_axes column k is the principal axis of extents[k].
   Vec3 extents = Vec3::Zero();
   Mat3 extent_axes = Mat3::Identity();
-  double circumscribed_diameter = 0.0;        // d = 2 max |v - centroid|
+  // d, the paper's "diameter of the circumscribed sphere": the diameter of the smallest sphere that
+  // encloses the vertices (enclosing_sphere.h). For a hull of points on a generating sphere it is the
+  // generating diameter.
+  double circumscribed_diameter = 0.0;
+  double centroid_diameter = 0.0;             // 2 max |v - centroid| (>= d; the project's reading before)
   double volume_equivalent_diameter = 0.0;    // (6 V / pi)^(1/3)
 };
 

@@ -6,6 +6,7 @@
 #include <map>
 #include <set>
 
+#include "solver/geometry/enclosing_sphere.h"
 #include "solver/geometry/mass_properties.h"
 #include "solver/geometry/plane_split.h"
 
@@ -34,7 +35,8 @@ std::vector<FragmentRecord> fragment_table(const World& world) {
     r.id = b.id;
     r.generation = b.generation;
     r.volume_m3 = b.volume;
-    r.diameter_m = b.diameter;
+    const EnclosingSphere ball = smallest_enclosing_sphere(b.shape->vertices());
+    r.diameter_m = ball.status == EnclosingSphereStatus::kOk ? 2.0 * ball.radius : b.diameter;
     r.eq_diameter_m = std::cbrt(6.0 * b.volume / M_PI);
     r.coordination = z[i];
     r.position = b.pose.translation;

@@ -14,7 +14,7 @@ struct FragmentRecord {
   std::int64_t id = 0;
   int generation = 0;
   double volume_m3 = 0.0;
-  double diameter_m = 0.0;      // circumscribed d
+  double diameter_m = 0.0;      // circumscribed d (smallest enclosing sphere of the vertices)
   double eq_diameter_m = 0.0;   // volume-equivalent
   int coordination = 0;         // distinct bodies and walls touching it with a non-zero normal impulse
   Vec3 position = Vec3::Zero(); // centroid (m)

@@ -16,6 +16,10 @@
 
 namespace crush {
 
+// The d of the breakage criterion's Weibull scaling: the smallest enclosing sphere (the paper's
+// "circumscribed sphere"), or 2 max |v - centroid| (larger; kept so that the choice can be measured).
+enum class GrainDiameter : std::uint8_t { kCircumscribed = 0, kCentroid = 1 };
+
 enum class Placement : std::uint8_t {
   kCentre = 0,   // one grain (or a column of grains) on the axis, resting orientation by deposition
   kRandom,       // grains at uniform random positions and orientations in the cylinder, without overlap
@@ -99,6 +103,7 @@ struct BreakageSpec {
   double weibull_m = 3.0;
   double pf = 0.6;
   double beta = 1.0;
+  GrainDiameter diameter = GrainDiameter::kCircumscribed;  // d in the criterion's Weibull scaling
   double min_volume_m3 = 0.0;   // splits that would leave a part smaller are refused (named)
   int max_generation = -1;      // grains with more fractures are removed (packed bed: 10); < 0 none
   bool rigid_velocity_inheritance = false;  // false: both parts keep v and omega (the paper)

@@ -207,6 +207,8 @@ BuildStatus Simulation::build(const Scene& scene, std::unique_ptr<Simulation>& o
     bp.strength.m = scene.breakage.weibull_m;
     bp.strength.pf = scene.breakage.pf;
     bp.beta = scene.breakage.beta;
+    bp.diameter = scene.breakage.diameter == GrainDiameter::kCentroid ? DiameterMeasure::kCentroid
+                                                                      : DiameterMeasure::kCircumscribed;
     MadeRule made = make_breakage_rule(scene.breakage.rule, bp);
     if (made.status != BreakageStatus::kOk) {
       why = "breakage.rule \"" + scene.breakage.rule + "\": " + to_string(made.status);
@@ -358,7 +360,7 @@ int Simulation::apply_breakage(const StepStats& stats, SimulationStepInfo& info)
     ev.sigma_eff_Pa = d.sigma_eff;
     ev.sigma_critical_Pa = d.sigma_critical;
     ev.sigma_zz_Pa = world_stress.tensor(2, 2);
-    ev.diameter_m = parent.diameter;
+    ev.diameter_m = gs.measures.circumscribed_diameter;
     ev.top_force_N = last_top_force_;
     // first_break_ is taken from breaks_.front() once the event is complete (split outcome included).
 

@@ -53,7 +53,7 @@ struct BreakEvent {
   double sigma_eff_Pa = 0.0;
   double sigma_critical_Pa = 0.0;
   double sigma_zz_Pa = 0.0;    // the grain's zz stress (compression negative, as Eq. (2) gives it)
-  double diameter_m = 0.0;     // circumscribed d of the parent
+  double diameter_m = 0.0;     // circumscribed d of the parent (smallest enclosing sphere)
   double top_force_N = 0.0;    // top-plate force in the step of the break
   double cut_area_m2 = 0.0;
   bool split_done = false;     // false: the split was refused (split_status says why)

@@ -120,6 +120,7 @@ d0 = 0.04
 weibull_m = 5.0
 pf = 0.3
 beta = 2.0
+diameter = "centroid"
 min_volume_m3 = 1e-9
 max_generation = 10
 rigid_velocity_inheritance = true
@@ -197,6 +198,7 @@ TEST(SceneFile, EveryKeyIsRead) {
   EXPECT_EQ(s.breakage.weibull_m, 5.0);
   EXPECT_EQ(s.breakage.pf, 0.3);
   EXPECT_EQ(s.breakage.beta, 2.0);
+  EXPECT_EQ(s.breakage.diameter, GrainDiameter::kCentroid);
   EXPECT_EQ(s.breakage.min_volume_m3, 1e-9);
   EXPECT_EQ(s.breakage.max_generation, 10);
   EXPECT_TRUE(s.breakage.rigid_velocity_inheritance);
@@ -392,6 +394,7 @@ TEST(SceneFile, BadValuesNameKeyAndValue) {
       {"[loading]\nplate_mass_kg = 0\n", "key 'loading.plate_mass_kg' = 0"},
       {"[loading]\nrate = -1\n", "key 'loading.rate' = -1"},
       {"[breakage]\nrule = \"foo\"\n", "key 'breakage.rule' = \"foo\": unknown breakage rule (rules: paper"},
+      {"[breakage]\ndiameter = \"volume\"\n", "key 'breakage.diameter' = \"volume\": must be one of \"circumscribed\", \"centroid\""},
       {"[breakage]\npf = 1.0\n", "key 'breakage.pf' = 1.0: must be in (0, 1)"},
       {"[breakage]\nsigma_C = 0\n", "key 'breakage.sigma_C' = 0"},
       {"[breakage]\nweibull_m = -3\n", "key 'breakage.weibull_m' = -3"},

@@ -44,6 +44,21 @@ TEST_F(MohrCoulombDecision, BelowThresholdDoesNotBreak) {
   EXPECT_NEAR(d.ratio, 0.95, 1e-12);
 }
 
+TEST_F(MohrCoulombDecision, TheChosenDiameterSetsTheStrength) {
+  // With m = 3, sigma_c ~ 1/d: a 1.5x larger centroid measure gives a 1.5x weaker grain, so a state at
+  // 0.8 of the circumscribed threshold fails at 1.2 of the centroid one.
+  GrainState g = grain;
+  g.measures.centroid_diameter = 1.5 * g.measures.circumscribed_diameter;
+  const BreakDecision by_circle = decide_mohr_coulomb(g, shear_state(0.8), strength, 1.0);
+  EXPECT_FALSE(by_circle.breaks);
+  EXPECT_NEAR(by_circle.ratio, 0.8, 1e-12);
+  const BreakDecision by_centroid =
+      decide_mohr_coulomb(g, shear_state(0.8), strength, 1.0, DiameterMeasure::kCentroid);
+  EXPECT_TRUE(by_centroid.breaks);
+  EXPECT_NEAR(by_centroid.ratio, 1.2, 1e-12);
+  EXPECT_STREQ(to_string(DiameterMeasure::kCentroid), "centroid");
+}
+
 TEST_F(MohrCoulombDecision, StatusesArePassedOn) {
   StressState bad = shear_state(2.0);
   bad.status = BreakageStatus::kInvalidVolume;
