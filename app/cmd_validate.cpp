@@ -29,6 +29,7 @@
 #include "app/command.h"
 #include "app/io/atomic_file.h"
 #include "app/io/ensemble_runner.h"
+#include "app/io/reduction_summary.h"
 #include "app/io/scene_file.h"
 #include "validation/cases/case.h"
 
@@ -52,6 +53,7 @@ struct ValidateOptions {
   std::vector<std::string> only;
   std::vector<std::string> set_single, set_bed;   // --set-single / --set-bed key=value on the tier's scenes
   bool no_plots = false;
+  std::string reductions = std::string(CRUSHBENCH_DATA_DIR) + "/../benchmarks/results/vm/reductions";
 };
 
 void flatten(const toml::table& t, const std::string& prefix, Published& out) {
@@ -87,6 +89,13 @@ int run_validate(const ValidateOptions& o) {
     scenes.packed_bed = io::resolve_scene(o.data_dir + (full ? "/scenes/packed_bed.toml" : "/scenes/packed_bed_ci.toml"), o.set_bed, nullptr);
   } catch (const std::exception& e) {
     throw app::UsageError(e.what());
+  }
+  // The kept reduction sweeps are read (and checked) before anything runs, so a broken file costs no
+  // simulation time.
+  try {
+    (void)io::reduction_section(o.reductions, "");
+  } catch (const std::exception& e) {
+    throw app::UsageError(std::string("--reductions: ") + e.what());
   }
   // Only rank 0 touches DIR; every rank learns whether it could, so all stop together.
   io::MpiSession mpi;
@@ -195,6 +204,10 @@ int run_validate(const ValidateOptions& o) {
     md << "- " << name << ": " << r["realisations"] << " runs (" << r["failed_realisations"] << " failed), "
        << std::setprecision(3) << r["wall_time_s"].get<double>() << " s\n";
   md << "\nTotal wall time: " << wall << " s.\n\n";
+  const io::ReductionSection reductions = io::reduction_section(o.reductions, o.out);
+  md << reductions.markdown;
+  report["reductions"] = reductions.sweeps;
+  if (!pngs.empty()) md << "## Figures\n\n";
   for (const std::string& p : pngs) md << "![" << p << "](" << p << ")\n\n";
   write_or_throw(o.out + "/report.md", md.str());
   write_or_throw(o.out + "/report.json", report.dump(2));
@@ -228,6 +241,9 @@ const bool registered = crush::app::register_command(
            ->expected(1)
            ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
        sub.add_flag("--no-plots", o->no_plots, "skip the PNG figures");
+       sub.add_option("--reductions", o->reductions,
+                      "folder of kept reduction sweeps (reductions_*.json) summarised in the report; default "
+                      "benchmarks/results/vm/reductions");
        return [o]() { return run_validate_once(*o); };
      }});
 

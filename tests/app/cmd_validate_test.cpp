@@ -1,6 +1,7 @@
 // crushbench validate: bad invocations exit 2 with one line naming the flag, the key or the value, and
 // write nothing (the runs themselves are the validation_ci ctest test).
 #include <filesystem>
+#include <fstream>
 #include <string>
 
 #include <gtest/gtest.h>
@@ -39,6 +40,18 @@ TEST(CmdValidate, BadTierExitsTwo) {
   const CliResult r = run_crushbench("validate --tier weekly --out " + dir);
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find("weekly"), std::string::npos) << r.err;
+  EXPECT_FALSE(std::filesystem::exists(dir));
+}
+
+TEST(CmdValidate, BrokenReductionSweepExitsTwoBeforeRunning) {
+  const std::string dir = fresh_dir("bad_reductions");
+  const std::string red = fresh_dir("bad_reductions_in");
+  std::filesystem::create_directories(red);
+  std::ofstream(red + "/reductions_a_b.json") << "{ not json";
+  const CliResult r = run_crushbench("validate --tier ci --out " + dir + " --reductions " + red);
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("reductions_a_b.json"), std::string::npos) << r.err;
+  EXPECT_EQ(count_lines(r.err), 1) << r.err;
   EXPECT_FALSE(std::filesystem::exists(dir));
 }
 
