@@ -193,10 +193,12 @@ int run_validate(const ValidateOptions& o) {
   md << "| case | figure | statistic | measured | 95% CI | published | tolerance | pass |\n";
   md << "| --- | --- | --- | --- | --- | --- | --- | --- |\n";
   md << std::setprecision(4);
-  for (const Statistic& s : table)
-    md << "| " << s.name << " | " << s.figure << " | " << s.statistic << " | " << s.measured << " | [" << s.ci95_lo
-       << ", " << s.ci95_hi << "] | " << s.published << " | +-" << s.tolerance << " | " << (s.pass ? "yes" : "**no**")
-       << " |\n";
+  for (const Statistic& s : table) {
+    md << "| " << s.name << " | " << s.figure << " | " << s.statistic << " | " << s.measured << " | ";
+    if (std::isnan(s.ci95_lo) && std::isnan(s.ci95_hi)) md << "-";  // no interval for this statistic
+    else md << "[" << s.ci95_lo << ", " << s.ci95_hi << "]";
+    md << " | " << s.published << " | +-" << s.tolerance << " | " << (s.pass ? "yes" : "**no**") << " |\n";
+  }
   md << "\nNotes:\n\n";
   for (const Statistic& s : table) md << "- `" << s.name << "`: " << s.note << "\n";
   md << "\nRealisations:\n\n";

@@ -360,10 +360,10 @@ class PackedBed final : public ValidationCase {
             "); tolerance relative: ci 100% (c must rise, at most at twice the rate), nightly 50%, full 25%"));
     res.statistics.push_back(qualitative(
         "packed_bed_coordination.exponential_r2", fig, "R^2 of ln <z> linear in d/d_max on [0.3, 1], final load",
-        fin.status == stats::Status::kOk ? fin.fit.r_squared : stats::kNaN, fin.fit.ci_rate,
+        fin.status == stats::Status::kOk ? fin.fit.r_squared : stats::kNaN, stats::Interval{},
         fin.status == stats::Status::kOk && fin.fit.r_squared >= 1.0 - tol.r2,
         "the paper: 'the graphs can be fitted by exponential functions'; passes when R^2 >= " + num(1.0 - tol.r2) +
-            " (ci95 field: that of c)",
+            " (R^2 has no interval here)",
         1.0, tol.r2));
     FigureData f12;
     f12.file = "fig12_coordination.png";

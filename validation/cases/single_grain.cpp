@@ -92,12 +92,11 @@ class SingleGrain final : public ValidationCase {
       st.measured = ef.r_squared;
       st.published = 1.0;
       st.tolerance = 0.2;  // ci: 4 realisations, A is a step function of few large jumps at these u_z
-      st.ci95_lo = ef.ci_rate.lo;
-      st.ci95_hi = ef.ci_rate.hi;
+      st.ci95_lo = st.ci95_hi = stats::kNaN;  // R^2 has no interval here; the rate's is in the note
       st.pass = std::isfinite(ef.r_squared) && ef.r_squared >= 1.0 - st.tolerance && ef.r_squared >= lf.r_squared;
       st.note = "passes when R^2 >= 0.8 and the exponential fits at least as well as a straight line (linear R^2 = " +
-                std::to_string(lf.r_squared) + "); ci95 is that of the growth rate c (1/cm) = " +
-                std::to_string(ef.rate) + "; " + std::to_string(gx.size()) + " grid points with A > 0";
+                std::to_string(lf.r_squared) + "); growth rate c = " + std::to_string(ef.rate) +
+                " 1/cm, 95% [" + std::to_string(ef.ci_rate.lo) + ", " + std::to_string(ef.ci_rate.hi) + "]; " + std::to_string(gx.size()) + " grid points with A > 0";
       res.statistics.push_back(st);
     }
     FigureSeries mean{"mean over realisations", gx, gy, {}, "points"};
@@ -149,7 +148,7 @@ class SingleGrain final : public ValidationCase {
       st.measured = ks.p_value;
       st.published = 0.05;
       st.tolerance = 0.0;
-      st.ci95_lo = st.ci95_hi = ks.p_value;
+      st.ci95_lo = st.ci95_hi = stats::kNaN;  // a p-value has no interval
       st.pass = std::isfinite(ks.p_value) && ks.p_value > 0.05;
       st.note = "accepted (as the paper finds) when p > 0.05; n = " + std::to_string(last.x.size()) +
                 " fragments at h = " + std::to_string(last.h) + " cm (effective n " + std::to_string(ks.effective_n) +
@@ -165,9 +164,9 @@ class SingleGrain final : public ValidationCase {
       sv.measured = v.normalized_ratio;
       sv.published = 0.0;
       sv.tolerance = 0.0;
-      sv.ci95_lo = sv.ci95_hi = v.p_value;
+      sv.ci95_lo = sv.ci95_hi = stats::kNaN;  // z is one number per sample; its p-value is in the note
       sv.pass = std::isfinite(v.normalized_ratio) && v.normalized_ratio > 0.0;
-      sv.note = "log-normal preferred when z > 0 (ci95 field holds the two-sided p-value " + std::to_string(v.p_value) + ")";
+      sv.note = "log-normal preferred when z > 0 (two-sided p-value " + std::to_string(v.p_value) + ")";
       res.statistics.push_back(sv);
     }
     FigureData f6;
