@@ -51,6 +51,7 @@
 //   breakage.pf                         number          in (0, 1) (Weibull needs 0 < P_f < 1)
 //   breakage.beta                       number          finite and >= 0
 //   breakage.diameter                   enum            circumscribed (smallest enclosing sphere, the paper) | centroid
+//   breakage.lever                      enum            contact (x_contact - x_centre) | branch (centre to centre)
 //   breakage.min_volume_m3              number          finite and >= 0
 //   breakage.max_generation             integer         any; < 0 means no cap
 //   breakage.rigid_velocity_inheritance boolean
@@ -549,6 +550,9 @@ std::vector<Key> make_keys() {
   keys.push_back(enum_key("breakage.diameter", CRUSH_ACC(breakage.diameter),
                           std::vector<std::pair<std::string, GrainDiameter>>{
                               {"circumscribed", GrainDiameter::kCircumscribed}, {"centroid", GrainDiameter::kCentroid}}));
+  keys.push_back(enum_key("breakage.lever", CRUSH_ACC(breakage.lever),
+                          std::vector<std::pair<std::string, StressLever>>{{"contact", StressLever::kContact},
+                                                                           {"branch", StressLever::kBranch}}));
   keys.push_back(number_key("breakage.min_volume_m3", CRUSH_ACC(breakage.min_volume_m3), Range::kNonNegative));
   keys.push_back(integer_key("breakage.max_generation", CRUSH_ACC(breakage.max_generation), INT_MIN, INT_MAX,
                              "< 0 = no cap"));

@@ -20,6 +20,11 @@ namespace crush {
 // "circumscribed sphere"), or 2 max |v - centroid| (larger; kept so that the choice can be measured).
 enum class GrainDiameter : std::uint8_t { kCircumscribed = 0, kCentroid = 1 };
 
+// The lever arm of a contact in a grain's stress Eq. (2) (solver/scene/grain_loads.h): the contact
+// vector x_contact - x_centre (physics.md), or the paper's "branch vector" taken literally (centre to
+// centre; twice the contact vector at a wall).
+enum class StressLever : std::uint8_t { kContact = 0, kBranch = 1 };
+
 enum class Placement : std::uint8_t {
   kCentre = 0,   // one grain (or a column of grains) on the axis, resting orientation by deposition
   kRandom,       // grains at uniform random positions and orientations in the cylinder, without overlap
@@ -104,6 +109,7 @@ struct BreakageSpec {
   double pf = 0.6;
   double beta = 1.0;
   GrainDiameter diameter = GrainDiameter::kCircumscribed;  // d in the criterion's Weibull scaling
+  StressLever lever = StressLever::kContact;              // l_c in the grain stress Eq. (2)
   double min_volume_m3 = 0.0;   // splits that would leave a part smaller are refused (named)
   int max_generation = -1;      // grains with more fractures are removed (packed bed: 10); < 0 none
   bool rigid_velocity_inheritance = false;  // false: both parts keep v and omega (the paper)

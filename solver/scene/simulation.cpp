@@ -8,6 +8,7 @@
 #include "solver/breakage/grain_split.h"
 #include "solver/breakage/grain_stress.h"
 #include "solver/geometry/random_grain.h"
+#include "solver/scene/grain_loads.h"
 
 namespace crush {
 
@@ -328,13 +329,7 @@ int Simulation::apply_breakage(const StepStats& stats, SimulationStepInfo& info)
   (void)stats;
   const double dt = world_.params().dt;
   const int n = static_cast<int>(world_.bodies().size());
-  std::vector<std::vector<ContactImpulse>> loads(static_cast<std::size_t>(n));
-  for (const Contact& c : world_.contacts()) {
-    if (!(c.impulse.x() > 0.0)) continue;
-    const Vec3 p = c.impulse_world();
-    loads[static_cast<std::size_t>(c.b)].push_back({c.point, p});
-    if (!is_wall(c.a)) loads[static_cast<std::size_t>(c.a)].push_back({c.point, -p});
-  }
+  const std::vector<std::vector<ContactImpulse>> loads = grain_loads(world_, scene_.breakage.lever);
   std::vector<int> to_remove;
   int breaks = 0;
   for (int i = 0; i < n; ++i) {

@@ -121,6 +121,7 @@ weibull_m = 5.0
 pf = 0.3
 beta = 2.0
 diameter = "centroid"
+lever = "branch"
 min_volume_m3 = 1e-9
 max_generation = 10
 rigid_velocity_inheritance = true
@@ -199,6 +200,7 @@ TEST(SceneFile, EveryKeyIsRead) {
   EXPECT_EQ(s.breakage.pf, 0.3);
   EXPECT_EQ(s.breakage.beta, 2.0);
   EXPECT_EQ(s.breakage.diameter, GrainDiameter::kCentroid);
+  EXPECT_EQ(s.breakage.lever, StressLever::kBranch);
   EXPECT_EQ(s.breakage.min_volume_m3, 1e-9);
   EXPECT_EQ(s.breakage.max_generation, 10);
   EXPECT_TRUE(s.breakage.rigid_velocity_inheritance);
