@@ -399,7 +399,9 @@ StepStats World::step() {
       u.x() += c.bias;
       const Vec3 b = u - c.block.W * c.impulse;
       Vec3 r = c.impulse;
-      solve_local_coulomb(c.block, b, r);
+      // The previous sweep's slide root starts Newton (2-4 evaluations instead of ~10 from the
+      // stiffness scale); the root itself is found to the same few ulps either way.
+      solve_local_coulomb(c.block, b, r, nullptr, &c.sigma_hint);
       if (params_.gs_relaxation != 1.0)
         r = project_on_coulomb_cone(c.impulse + params_.gs_relaxation * (r - c.impulse), c.mu);
       const Vec3 dr = r - c.impulse;

@@ -130,6 +130,7 @@ struct Contact {
   Vec3 r_a = Vec3::Zero(), r_b = Vec3::Zero();  // lever arms from the centroids (zero for walls)
   double bias = 0.0;           // e of the Signorini condition
   LocalCoulombBlock block;
+  double sigma_hint = 0.0;     // the slide root of this point's last local solve (0: none yet this step)
   Vec3 impulse_world() const { return frame * impulse; }
   Vec3 normal() const { return frame.col(0); }
 };
