@@ -82,11 +82,15 @@ int run_validate(const ValidateOptions& o) {
   } catch (const std::exception& e) {
     throw app::UsageError("published values '" + pub_path + "': " + e.what());
   }
+  // The scenes of each tier: full runs the paper's; nightly the CI single grain (more realisations) and a
+  // bed of twice the grains and cross-section; ci the reduced scenes (each file lists what it changes).
   const bool full = tier == Tier::kFull;
+  const char* bed_file = full ? "/scenes/packed_bed.toml"
+                              : (tier == Tier::kNightly ? "/scenes/packed_bed_nightly.toml" : "/scenes/packed_bed_ci.toml");
   TierScenes scenes;
   try {
     scenes.single_grain = io::resolve_scene(o.data_dir + (full ? "/scenes/single_grain.toml" : "/scenes/single_grain_ci.toml"), o.set_single, nullptr);
-    scenes.packed_bed = io::resolve_scene(o.data_dir + (full ? "/scenes/packed_bed.toml" : "/scenes/packed_bed_ci.toml"), o.set_bed, nullptr);
+    scenes.packed_bed = io::resolve_scene(o.data_dir + bed_file, o.set_bed, nullptr);
   } catch (const std::exception& e) {
     throw app::UsageError(e.what());
   }

@@ -6,6 +6,7 @@
 #include <map>
 #include <sstream>
 
+#include "solver/geometry/enclosing_sphere.h"
 #include "solver/scene/observers.h"
 
 namespace crush::io {
@@ -215,6 +216,9 @@ nlohmann::json make_summary(const Simulation& sim, const SummaryInfo& info) {
   nlohmann::json bodies = nlohmann::json::array();
   for (const Body& b : w.bodies()) {
     const Quat& q = b.pose.rotation;
+    // d as everywhere in the outputs: the smallest enclosing sphere (fragments_*.csv, first_break).
+    const EnclosingSphere ball = smallest_enclosing_sphere(b.shape->vertices());
+    const double d = ball.status == EnclosingSphereStatus::kOk ? 2.0 * ball.radius : b.diameter;
     bodies.push_back({{"id", b.id},
                       {"generation", b.generation},
                       {"position", jv(b.pose.translation)},
@@ -222,7 +226,7 @@ nlohmann::json make_summary(const Simulation& sim, const SummaryInfo& info) {
                       {"velocity", jv(b.velocity)},
                       {"angular_velocity", jv(b.angular_velocity)},
                       {"volume_m3", jd(b.volume)},
-                      {"diameter_m", jd(b.diameter)}});
+                      {"diameter_m", jd(d)}});
   }
   j["bodies"] = bodies;
   const bool plate = w.walls().top_mode != TopPlateMode::kOff;

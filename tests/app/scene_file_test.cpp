@@ -494,5 +494,30 @@ TEST(SceneFileCli, BadInputExitsTwoWithOneLineAndNoOutput) {
   }
 }
 
+TEST(SceneFile, EveryShippedSceneResolves) {
+  // The scenes in data/scenes (and verify/) are what users and the tiers run: each must read without
+  // error, and the tiers' beds must keep their published relation (nightly = CI bed at twice the grains
+  // and cross-section, the same stress at the stop).
+  int n = 0;
+  for (const char* sub : {"/data/scenes", "/data/scenes/verify"})
+    for (const auto& e : std::filesystem::directory_iterator(std::string(CRUSHBENCH_SOURCE_DIR) + sub)) {
+      if (e.path().extension() != ".toml") continue;
+      EXPECT_NO_THROW(resolve_scene(e.path().string(), {}, nullptr)) << e.path();
+      ++n;
+    }
+  EXPECT_GE(n, 5);
+  const std::string dir = std::string(CRUSHBENCH_SOURCE_DIR) + "/data/scenes/";
+  const Scene ci = resolve_scene(dir + "packed_bed_ci.toml", {}, nullptr);
+  const Scene nightly = resolve_scene(dir + "packed_bed_nightly.toml", {}, nullptr);
+  EXPECT_EQ(nightly.grain.count, 2 * ci.grain.count);
+  const double area_ratio = std::pow(nightly.container.cylinder_radius_m / ci.container.cylinder_radius_m, 2);
+  EXPECT_NEAR(area_ratio, 2.0, 0.01);
+  EXPECT_NEAR(nightly.stop.force_N / ci.stop.force_N, 2.0, 1e-12);
+  EXPECT_EQ(nightly.loading.rate, ci.loading.rate);
+  EXPECT_EQ(nightly.time.dt, ci.time.dt);
+  EXPECT_EQ(nightly.solver.gs_tolerance, ci.solver.gs_tolerance);
+  EXPECT_EQ(nightly.solver.gs_max_iterations, ci.solver.gs_max_iterations);
+}
+
 }  // namespace
 }  // namespace crush::io
