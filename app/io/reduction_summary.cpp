@@ -46,7 +46,10 @@ std::string sweep_markdown(const json& j, const std::string& file, const std::st
   std::ostringstream md;
   md << "### " << kase << " against `" << key << "`";
   if (j.contains("tier") && j["tier"].is_string()) md << " (tier " << j["tier"].get<std::string>() << ")";
-  md << "\n\n| statistic | published | tolerance |";
+  md << "\n\n";
+  if (j.contains("measured_with") && j["measured_with"].is_string())
+    md << "Measured with: " << j["measured_with"].get<std::string>() << ".\n\n";
+  md << "| statistic | published | tolerance |";
   for (const json& v : values) md << " " << (v.is_string() ? v.get<std::string>() : v.dump()) << " |";
   md << "\n| --- | --- | --- |";
   for (std::size_t i = 0; i < n; ++i) md << " --- |";

@@ -30,7 +30,7 @@ const char* kSweep = R"({"case": "strength_scaling", "key": "grain.vertices", "s
                                                      "published": 1, "tolerance": 0.1, "pass": [true, true]},
                  "strength_scaling.force_prefactor_kN_per_cm": {"measured": [1.93, 3.66], "ci95": [[1, 2], [3, 4]],
                                                      "published": 2, "tolerance": 1, "pass": [true, false]}},
-  "wall_time_s": [14.4, 9.9], "cheapest_passing": "10"})";
+  "wall_time_s": [14.4, 9.9], "cheapest_passing": "10", "measured_with": "commit abc; contact lever"})";
 
 TEST(ReductionSection, TablesEverySweepWithFailuresMarked) {
   const std::string dir = fresh_dir("ok");
@@ -45,6 +45,7 @@ TEST(ReductionSection, TablesEverySweepWithFailuresMarked) {
   EXPECT_NE(s.markdown.find("| strength_scaling.force_exponent | 1 | 0.1 | 1.057 | 0.997 |"), std::string::npos)
       << s.markdown;
   EXPECT_NE(s.markdown.find("| 1.93 | 3.66 **(fail)** |"), std::string::npos) << s.markdown;
+  EXPECT_NE(s.markdown.find("Measured with: commit abc; contact lever."), std::string::npos) << s.markdown;
   EXPECT_NE(s.markdown.find("| case wall time (s) | | | 14.4 | 9.9 |"), std::string::npos) << s.markdown;
   EXPECT_NE(s.markdown.find("Cheapest value keeping every statistic within tolerance: 10."), std::string::npos);
   EXPECT_NE(s.markdown.find("(reductions/reductions_strength_scaling_grain.vertices.png)"), std::string::npos);
