@@ -64,7 +64,7 @@ struct Tolerances {
 };
 Tolerances tolerances(Tier t) {
   switch (t) {
-    // CI: 2 realisations of 40 grains ending at 20 kN, a few hundred fragments in the tail: the checks
+    // CI: 2 realisations of 40 grains ending at 30 kN, a few hundred fragments in the tail: the checks
     // are that a power law of about the right exponent and an exponential <z> emerge at all.
     case Tier::kCi: return {0.75, 1.05, 1.0, 0.2, 0.10, 0.05, 0.12};
     case Tier::kNightly: return {0.4, 0.6, 0.5, 0.1, 0.07, 0.035, 0.08};
