@@ -5,7 +5,7 @@
 #include <cmath>
 #include <cstdio>
 
-#include "solver/geometry/mass_properties.h"
+#include "solver/geometry/enclosing_sphere.h"
 
 namespace crush::validation {
 
@@ -51,7 +51,8 @@ RunRecord run_realisation(const Scene& scene, const RecordOptions& options) {
   }
   if (!sim->world().bodies().empty()) {
     // The same d as the fragment table's (smallest enclosing sphere), so d / d_initial <= 1 for a part.
-    rec.initial_diameter_m = measure_grain(*sim->world().bodies()[0].shape).circumscribed_diameter;
+    const Body& first = sim->world().bodies()[0];
+    rec.initial_diameter_m = circumscribed_diameter(first.shape->vertices(), first.diameter);
     rec.initial_volume_m3 = sim->world().bodies()[0].volume;
   }
   std::vector<double> heights = scene.output.snapshot_h_m;

@@ -217,8 +217,7 @@ nlohmann::json make_summary(const Simulation& sim, const SummaryInfo& info) {
   for (const Body& b : w.bodies()) {
     const Quat& q = b.pose.rotation;
     // d as everywhere in the outputs: the smallest enclosing sphere (fragments_*.csv, first_break).
-    const EnclosingSphere ball = smallest_enclosing_sphere(b.shape->vertices());
-    const double d = ball.status == EnclosingSphereStatus::kOk ? 2.0 * ball.radius : b.diameter;
+    const double d = circumscribed_diameter(b.shape->vertices(), b.diameter);
     bodies.push_back({{"id", b.id},
                       {"generation", b.generation},
                       {"position", jv(b.pose.translation)},

@@ -130,4 +130,9 @@ EnclosingSphere smallest_enclosing_sphere(const std::vector<Vec3>& pts) {
   return out;
 }
 
+double circumscribed_diameter(const std::vector<Vec3>& points, double fallback) {
+  const EnclosingSphere ball = smallest_enclosing_sphere(points);
+  return ball.status == EnclosingSphereStatus::kOk ? 2.0 * ball.radius : fallback;
+}
+
 }  // namespace crush

@@ -32,4 +32,8 @@ struct EnclosingSphere {
 // slack, and no smaller sphere does this (up to the same slack).
 EnclosingSphere smallest_enclosing_sphere(const std::vector<Vec3>& points);
 
+// The paper's d: 2 x the smallest enclosing sphere's radius, or `fallback` when there is none (empty or
+// non-finite points, which a valid polyhedron never has).
+double circumscribed_diameter(const std::vector<Vec3>& points, double fallback);
+
 }  // namespace crush

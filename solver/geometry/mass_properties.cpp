@@ -82,9 +82,7 @@ GrainMeasures measure_grain(const ConvexPolyhedron& p, double density) {
     g.extent_axes.col(k) = g.mass.principal_axes.col(order[static_cast<std::size_t>(k)]);
   }
   g.centroid_diameter = 2.0 * p.max_distance_from(g.mass.centroid);
-  const EnclosingSphere ball = smallest_enclosing_sphere(p.vertices());
-  // A polyhedron of positive volume has finite vertices; fall back to the centroid measure otherwise.
-  g.circumscribed_diameter = ball.status == EnclosingSphereStatus::kOk ? 2.0 * ball.radius : g.centroid_diameter;
+  g.circumscribed_diameter = circumscribed_diameter(p.vertices(), g.centroid_diameter);
   g.volume_equivalent_diameter = std::cbrt(6.0 * g.mass.volume / M_PI);
   return g;
 }

@@ -35,8 +35,7 @@ std::vector<FragmentRecord> fragment_table(const World& world) {
     r.id = b.id;
     r.generation = b.generation;
     r.volume_m3 = b.volume;
-    const EnclosingSphere ball = smallest_enclosing_sphere(b.shape->vertices());
-    r.diameter_m = ball.status == EnclosingSphereStatus::kOk ? 2.0 * ball.radius : b.diameter;
+    r.diameter_m = circumscribed_diameter(b.shape->vertices(), b.diameter);
     r.eq_diameter_m = std::cbrt(6.0 * b.volume / M_PI);
     r.coordination = z[i];
     r.position = b.pose.translation;
