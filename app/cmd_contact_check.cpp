@@ -23,7 +23,6 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <fstream>
 #include <iomanip>
 #include <iostream>
 #include <limits>
@@ -36,6 +35,7 @@
 
 #include "app/command.h"
 #include "app/contact_cases.h"
+#include "app/io/atomic_file.h"
 #include "reference/contact_method.h"
 
 namespace {
@@ -130,12 +130,10 @@ int run_contact_check(const ContactCheckOptions& o) {
     methods.push_back(std::move(m));
   }
 
-  // Opened before the (long) run so that an unwritable path fails at once.
-  std::ofstream json_out;
-  if (!o.json_file.empty()) {
-    json_out.open(o.json_file);
-    if (!json_out) throw app::UsageError("cannot write " + o.json_file);
-  }
+  // Checked before the (long) run so that an unwritable path fails at once; written atomically at the end,
+  // so a stopped run leaves no empty or half-written file.
+  if (std::string why; !o.json_file.empty() && !io::can_write_later(o.json_file, why))
+    throw app::UsageError("cannot write " + o.json_file + ": " + why);
 
   app::ContactCaseOptions copt;
   copt.pairs = o.pairs;
@@ -179,9 +177,10 @@ int run_contact_check(const ContactCheckOptions& o) {
   j["vertices"] = o.vertices;
 
   if (!o.json_file.empty()) {
-    json_out << std::setprecision(17) << j.dump(2) << "\n";
-    json_out.close();
-    if (!json_out) throw app::UsageError("cannot write " + o.json_file);
+    std::ostringstream text;
+    text << std::setprecision(17) << j.dump(2) << "\n";
+    const io::IoStatus st = io::write_file_atomic(o.json_file, text.str(), io::Durability::kNoFsync);
+    if (st != io::IoStatus::kOk) throw app::UsageError("cannot write " + o.json_file + ": " + io::to_string(st));
     std::cout << "contact-check: wrote " << o.json_file << " (pair hash " << std::hex << std::setw(16)
               << std::setfill('0') << hash << std::dec << ")\n";
     return app::kExitOk;

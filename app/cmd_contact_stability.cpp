@@ -20,7 +20,6 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
-#include <fstream>
 #include <iomanip>
 #include <iostream>
 #include <map>
@@ -32,6 +31,7 @@
 
 #include "app/command.h"
 #include "app/contact_cases.h"
+#include "app/io/atomic_file.h"
 #include "reference/contact_method.h"
 
 namespace {
@@ -117,15 +117,11 @@ int run_contact_stability(const StabilityOptions& o) {
     }
     methods.push_back(std::move(m));
   }
-  // Opened before the run so that an unwritable path fails at once.
-  std::ofstream json_out;
-  if (!o.json_file.empty()) {
-    json_out.open(o.json_file);
-    if (!json_out) throw app::UsageError("cannot write " + o.json_file);
-  }
-  if (!o.png_file.empty()) {
-    std::ofstream probe(o.png_file, std::ios::app);
-    if (!probe) throw app::UsageError("cannot write " + o.png_file);
+  // Checked before the run so that an unwritable path fails at once; nothing is created until the end,
+  // and then atomically, so a stopped or failed run leaves no empty or half-written file.
+  for (const std::string* f : {&o.json_file, &o.png_file}) {
+    std::string why;
+    if (!f->empty() && !io::can_write_later(*f, why)) throw app::UsageError("cannot write " + *f + ": " + why);
   }
 
   app::ContactCaseOptions copt;
@@ -207,10 +203,14 @@ int run_contact_stability(const StabilityOptions& o) {
 
   std::string json_path = o.json_file;
   std::string temp_json;
+  const std::string text = [&] {
+    std::ostringstream t;
+    t << std::setprecision(17) << j.dump(2) << "\n";
+    return t.str();
+  }();
   if (!o.json_file.empty()) {
-    json_out << std::setprecision(17) << j.dump(2) << "\n";
-    json_out.close();
-    if (!json_out) throw app::UsageError("cannot write " + o.json_file);
+    const io::IoStatus st = io::write_file_atomic(o.json_file, text, io::Durability::kNoFsync);
+    if (st != io::IoStatus::kOk) throw app::UsageError("cannot write " + o.json_file + ": " + io::to_string(st));
   } else if (!o.png_file.empty()) {
     // The plot script reads JSON: a temporary file when no --json was asked for.
     char name[] = "/tmp/crushbench_stability_XXXXXX";
@@ -218,16 +218,22 @@ int run_contact_stability(const StabilityOptions& o) {
     if (fd < 0) throw app::UsageError("cannot create a temporary JSON file for the plot");
     ::close(fd);
     temp_json = name;
-    std::ofstream t(temp_json);
-    t << std::setprecision(17) << j.dump(2) << "\n";
-    if (!t) throw app::UsageError("cannot write " + temp_json);
+    if (io::write_file_atomic(temp_json, text, io::Durability::kNoFsync) != io::IoStatus::kOk) {
+      std::remove(temp_json.c_str());
+      throw app::UsageError("cannot write " + temp_json);
+    }
     json_path = temp_json;
   }
   int rc = app::kExitOk;
   if (!o.png_file.empty()) {
+    // The script draws into a temporary PNG beside the target, renamed over it only when it succeeded.
+    const std::size_t slash = o.png_file.find_last_of('/');
+    const std::string dir = slash == std::string::npos ? "" : o.png_file.substr(0, slash + 1);
+    const std::string temp_png = dir + ".crushbench_stability_" + std::to_string(::getpid()) + ".png";
     const std::string cmd = shell_quote(o.python) + " " + shell_quote(o.script) + " " + shell_quote(json_path) +
-                            " " + shell_quote(o.png_file);
-    if (std::system(cmd.c_str()) != 0) {
+                            " " + shell_quote(temp_png);
+    if (std::system(cmd.c_str()) != 0 || std::rename(temp_png.c_str(), o.png_file.c_str()) != 0) {
+      std::remove(temp_png.c_str());
       std::cerr << "crushbench contact-stability: plot failed: " << cmd << "\n";
       rc = app::kExitFailure;
     }

@@ -1,6 +1,7 @@
 #include "app/io/atomic_file.h"
 
 #include <fcntl.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <cerrno>
@@ -47,6 +48,35 @@ IoStatus write_file_atomic(const std::string& path, const std::string& data, Dur
     return IoStatus::kRenameFailed;
   }
   return IoStatus::kOk;
+}
+
+bool can_write_later(const std::string& path, std::string& why) {
+  if (path.empty()) {
+    why = "empty path";
+    return false;
+  }
+  struct stat st {};
+  if (::stat(path.c_str(), &st) == 0) {
+    if (S_ISDIR(st.st_mode)) {
+      why = "is a folder";
+      return false;
+    }
+    if (::access(path.c_str(), W_OK) != 0) {
+      why = "is not writable";
+      return false;
+    }
+  }
+  const std::size_t slash = path.find_last_of('/');
+  const std::string dir = slash == std::string::npos ? "." : (slash == 0 ? "/" : path.substr(0, slash));
+  if (::stat(dir.c_str(), &st) != 0 || !S_ISDIR(st.st_mode)) {
+    why = "folder '" + dir + "' does not exist";
+    return false;
+  }
+  if (::access(dir.c_str(), W_OK | X_OK) != 0) {
+    why = "folder '" + dir + "' is not writable";
+    return false;
+  }
+  return true;
 }
 
 IoStatus read_whole_file(const std::string& path, std::string& out) {

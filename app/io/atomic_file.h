@@ -27,6 +27,11 @@ enum class Durability : std::uint8_t { kFsync = 0, kNoFsync };
 // Writes `data` to `path` atomically (tmp [+ fsync] + rename). On failure the target is untouched.
 IoStatus write_file_atomic(const std::string& path, const std::string& data, Durability d = Durability::kFsync);
 
+// Whether `path` could be written later, checked without creating anything: its folder exists and is
+// writable, and the path is not a folder or a read-only file. Long commands ask this before they run so
+// that a bad --json/--png fails at once and leaves no empty file behind; `why` names the reason.
+bool can_write_later(const std::string& path, std::string& why);
+
 // Reads a whole file into `out`.
 IoStatus read_whole_file(const std::string& path, std::string& out);
 

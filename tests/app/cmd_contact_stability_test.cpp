@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <string>
 #include <vector>
@@ -176,6 +177,19 @@ TEST(ContactStability, HeatMapPng) {
   f.seekg(0, std::ios::end);
   EXPECT_GT(static_cast<long>(f.tellg()), 10000L);
   std::remove(png.c_str());
+  // The plot went through a temporary PNG beside the target: none is left behind.
+  for (const auto& e : std::filesystem::directory_iterator(CRUSHBENCH_BINARY_DIR))
+    EXPECT_EQ(e.path().filename().string().rfind(".crushbench_stability_", 0), std::string::npos) << e.path();
+}
+
+TEST(ContactStability, BadOutputPathCreatesNothing) {
+  // A folder given as --png fails before the run, and the --json beside it is not created either.
+  const std::string json = temp_path("never", ".json");
+  const auto r = test::run_crushbench("contact-stability --pairs 1 --vertices 8 --methods common_plane --json " + json +
+                                      " --png " + std::string(CRUSHBENCH_BINARY_DIR));
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("is a folder"), std::string::npos) << r.err;
+  EXPECT_FALSE(std::filesystem::exists(json));
 }
 
 using test::BadFlag;

@@ -198,5 +198,20 @@ TEST(AtomicFile, WritesAndLeavesNoTemporary) {
   EXPECT_EQ(read_whole_file(dir + "/missing", text), IoStatus::kNotFound);
 }
 
+TEST(AtomicFile, CanWriteLaterCreatesNothing) {
+  const std::string dir = temp_dir("probe");
+  std::string why;
+  EXPECT_TRUE(can_write_later(dir + "/new.json", why)) << why;
+  EXPECT_FALSE(fs::exists(dir + "/new.json"));  // asking does not create the file
+  ASSERT_EQ(write_file_atomic(dir + "/old.json", "x"), IoStatus::kOk);
+  EXPECT_TRUE(can_write_later(dir + "/old.json", why)) << why;
+  EXPECT_FALSE(can_write_later(dir, why));
+  EXPECT_EQ(why, "is a folder");
+  EXPECT_FALSE(can_write_later(dir + "/no/such/a.json", why));
+  EXPECT_NE(why.find("does not exist"), std::string::npos) << why;
+  EXPECT_FALSE(can_write_later("", why));
+  EXPECT_TRUE(can_write_later("relative_name_in_cwd.json", why)) << why;  // the folder is "."
+}
+
 }  // namespace
 }  // namespace crush::io
