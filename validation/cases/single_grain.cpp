@@ -49,6 +49,7 @@ class SingleGrain final : public ValidationCase {
     for (double u = lo; u <= hi + 1e-9; u += 0.05) grid.push_back(u);
     std::vector<double> mean_a(grid.size(), 0.0);
     int used = 0;
+    int fitted_alone = 0, passing_alone = 0;
     FigureData f5;
     f5.file = "fig5_fracture_area.png";
     f5.title = "Fig. 5: fracture surface against plate displacement";
@@ -69,11 +70,23 @@ class SingleGrain final : public ValidationCase {
       }
       // A(u) is a step function: take the last row at or before each grid point.
       std::size_t k = 0;
+      std::vector<double> own_x, own_a;
       for (std::size_t g = 0; g < grid.size(); ++g) {
         while (k + 1 < s.x.size() && s.x[k + 1] <= grid[g]) ++k;
         mean_a[g] += s.y[k];
+        if (s.y[k] > 0.0) {
+          own_x.push_back(grid[g]);
+          own_a.push_back(s.y[k]);
+        }
       }
       ++used;
+      // The paper fits one realisation (Fig. 5 inset): how many of ours would pass on their own.
+      const auto own_e = stats::fit_exponential(own_x, own_a);
+      const auto own_l = stats::fit_line(own_x, own_a);
+      if (std::isfinite(own_e.r_squared)) {
+        ++fitted_alone;
+        passing_alone += own_e.r_squared >= 0.8 && own_e.r_squared >= own_l.r_squared;
+      }
       if (res.figures.empty() && f5.series.size() < 4) f5.series.push_back(s);
     }
     std::vector<double> gx, gy;
@@ -96,7 +109,9 @@ class SingleGrain final : public ValidationCase {
       st.pass = std::isfinite(ef.r_squared) && ef.r_squared >= 1.0 - st.tolerance && ef.r_squared >= lf.r_squared;
       st.note = "passes when R^2 >= 0.8 and the exponential fits at least as well as a straight line (linear R^2 = " +
                 std::to_string(lf.r_squared) + "); growth rate c = " + std::to_string(ef.rate) +
-                " 1/cm, 95% [" + std::to_string(ef.ci_rate.lo) + ", " + std::to_string(ef.ci_rate.hi) + "]; " + std::to_string(gx.size()) + " grid points with A > 0";
+                " 1/cm, 95% [" + std::to_string(ef.ci_rate.lo) + ", " + std::to_string(ef.ci_rate.hi) + "]; " +
+                std::to_string(gx.size()) + " grid points with A > 0; fitted one by one (as the paper's one realisation), " +
+                std::to_string(passing_alone) + " of " + std::to_string(fitted_alone) + " realisations pass";
       res.statistics.push_back(st);
     }
     FigureSeries mean{"mean over realisations", gx, gy, {}, "points"};

@@ -78,9 +78,10 @@ class StrengthScaling final : public ValidationCase {
     // grains is ~15%, which puts the slope's standard error near 0.03; +-0.1 is about 3 of them. The
     // stress prefactor rests on the criterion alone (with d the smallest enclosing sphere, which for
     // sphere-generated grains is the generating sphere): +-10% is for the off-axis parts of the stress.
-    // Measured (reductions_strength_scaling_container.friction_plate, 10 vertices, contact lever): plate
-    // friction 0.3 tilts the principal axes (sigma_1 > 0), so the shear branch fails at |sigma_zz| ~ 0.9
-    // sigma_C*, 88 MPa cm; frictionless plates give 93. The force prefactor depends on
+    // Measured (reductions_strength_scaling_container.friction_plate, 30 vertices, branch lever): plate
+    // friction tilts the principal axes (sigma_1 > 0), so the shear branch fails below sigma_C*: 93.5 MPa cm
+    // at the particle friction 0.3 that the plates use (physics.md), 97.9 with frictionless plates (the
+    // paper gives no plate friction). The force prefactor depends on
     // the vertex count (physics.md), so its tolerance is wide (+-50%) and it is reported, not trusted.
     const double slope_tol = tier == Tier::kCi ? 0.1 : 0.05;
     res.statistics.push_back(compare("strength_scaling.force_exponent", fig, "slope of log F_c against log d",

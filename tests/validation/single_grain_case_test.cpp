@@ -1,0 +1,206 @@
+// The single-grain case (Figs. 5 and 6) evaluated on synthetic RunRecords. An ensemble built to show what
+// the paper reports (fracture area exponential in u_z on [2.5, 4] cm; log-normal fragment sizes whose
+// scale follows h^0.7) must pass every statistic, and ensembles that contradict each finding (a linear
+// A(u_z), power-law fragment sizes) must fail the statistic that tests it. The published values are read
+// from the real data/published/iliev2019.toml, flattened as `crushbench validate` does.
+#define TOML_HEADER_ONLY 1
+#include <toml++/toml.h>
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <functional>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "validation/cases/case.h"
+#include "validation/gsl_samples.h"
+
+namespace crush::validation {
+
+std::unique_ptr<ValidationCase> make_single_grain_case();
+
+namespace {
+
+using stats::testing::GslRng;
+
+void flatten(const toml::table& t, const std::string& prefix, Published& out) {
+  for (const auto& [k, v] : t) {
+    const std::string key = prefix.empty() ? std::string(k.str()) : prefix + "." + std::string(k.str());
+    if (const auto* sub = v.as_table()) flatten(*sub, key, out);
+    else if (auto d = v.value<double>()) out[key] = *d;
+  }
+}
+
+const Published& published() {
+  static const Published p = [] {
+    Published out;
+    flatten(toml::parse_file(CRUSHBENCH_SOURCE_DIR "/data/published/iliev2019.toml"), "", out);
+    return out;
+  }();
+  return p;
+}
+
+constexpr double kD0 = 0.05;                               // m, the initial grain's circumscribed d
+constexpr double kHeightsCm[] = {3.0, 2.0, 1.5, 1.0};      // the CI scene's snapshot heights
+constexpr double kGamma = 0.7;                             // the scale of d/d_max follows h^gamma
+
+enum class Area { kExponential, kLinear };
+enum class Sizes { kLogNormal, kPowerLaw, kTwoSizes };
+
+// One realisation: A(u_z) sampled every 0.1 mm of plate travel to 4.2 cm, and fragments at every height.
+RunRecord make_record(std::uint64_t seed, Area area, Sizes sizes) {
+  GslRng rng(seed);
+  RunRecord r;
+  r.seed = seed;
+  r.ok = true;
+  r.status = "stopped_height";
+  r.initial_diameter_m = kD0;
+  const double jitter = 1.0 + 0.1 * (gsl_rng_uniform(rng.get()) - 0.5);  // realisations differ a little
+  for (int i = 0; i <= 420; ++i) {
+    TimeRow row;
+    row.u_z_m = i * 1e-4;
+    const double u_cm = row.u_z_m * 100.0;
+    double a_cm2 = 0.0;  // no fracture before the first break at 1.5 cm
+    if (u_cm >= 1.5)
+      a_cm2 = area == Area::kExponential ? 5.0 * jitter * std::exp(1.3 * (u_cm - 1.5))
+                                         : 40.0 * jitter * (u_cm - 1.4);
+    row.fracture_area_m2 = a_cm2 * 1e-4;
+    r.series.push_back(row);
+  }
+  for (double h_cm : kHeightsCm) {
+    Snapshot s;
+    s.h_m = h_cm / 100.0;
+    s.tag = height_tag(s.h_m);
+    // Median d/d_max at this height: small enough that the volume-weighted distribution (median
+    // e^{3 sigma^2} = 2.1x larger) is not cut by d <= d_max.
+    const double scale = 0.08 * std::pow(h_cm / 3.0, kGamma);
+    std::vector<double> x;
+    if (sizes == Sizes::kLogNormal) x = rng.lognormal(150, std::log(scale), 0.5);
+    if (sizes == Sizes::kPowerLaw) x = rng.power_law(400, 2.45, 0.01);
+    if (sizes == Sizes::kTwoSizes)  // two sieve classes, 2% scatter: equal volume in each, far from log-normal
+      for (int i = 0; i < 200; ++i)
+        x.push_back((i < 160 ? 0.05 : 0.1) * (1.0 + 0.02 * (gsl_rng_uniform(rng.get()) - 0.5)));
+    std::int64_t id = 0;
+    for (double xi : x) {
+      if (!(xi < 1.0)) continue;  // no fragment exceeds the initial grain
+      FragmentRecord f;
+      f.id = ++id;
+      f.generation = 3;
+      f.diameter_m = xi * kD0;
+      f.volume_m3 = std::pow(f.diameter_m, 3);
+      s.fragments.push_back(f);
+    }
+    r.snapshots.push_back(s);
+  }
+  return r;
+}
+
+std::vector<RunRecord> ensemble(Area area, Sizes sizes, int n = 4) {
+  std::vector<RunRecord> out;
+  for (int i = 0; i < n; ++i) out.push_back(make_record(2000 + static_cast<std::uint64_t>(i), area, sizes));
+  return out;
+}
+
+std::map<std::string, Statistic> by_name(const CaseResult& res) {
+  std::map<std::string, Statistic> m;
+  for (const Statistic& s : res.statistics) m[s.name] = s;
+  return m;
+}
+
+TEST(SingleGrainCase, PaperLikeEnsemblePassesEveryStatistic) {
+  const auto c = make_single_grain_case();
+  const auto res = c->evaluate(Tier::kCi, ensemble(Area::kExponential, Sizes::kLogNormal), published());
+  const auto s = by_name(res);
+  ASSERT_EQ(s.size(), 4u);
+  for (const auto& [name, st] : s) EXPECT_TRUE(st.pass) << name << " = " << st.measured << " (" << st.note << ")";
+  // A pure exponential on the grid: R^2 of the semi-log line is 1 up to the step-function sampling.
+  EXPECT_GT(s.at("single_grain_fracture_area.exponential_r2").measured, 0.999);
+  EXPECT_NE(s.at("single_grain_fracture_area.exponential_r2").note.find("4 of 4 realisations pass"), std::string::npos)
+      << s.at("single_grain_fracture_area.exponential_r2").note;
+  // gamma is recovered from 4 x 150 fragments per height within 0.1 (the CI tolerance is 0.35).
+  EXPECT_NEAR(s.at("single_grain_psd.collapse_gamma").measured, kGamma, 0.1);
+  EXPECT_GT(s.at("single_grain_psd.vuong_z").measured, 0.0);
+  EXPECT_EQ(res.realisations, 4);
+  EXPECT_EQ(res.failed_realisations, 0);
+}
+
+TEST(SingleGrainCase, LinearFractureAreaFailsTheExponentialTest) {
+  const auto c = make_single_grain_case();
+  const auto s = by_name(c->evaluate(Tier::kCi, ensemble(Area::kLinear, Sizes::kLogNormal), published()));
+  const Statistic& a = s.at("single_grain_fracture_area.exponential_r2");
+  EXPECT_FALSE(a.pass) << a.measured << " " << a.note;
+  EXPECT_NE(a.note.find("0 of 4 realisations pass"), std::string::npos) << a.note;
+  EXPECT_TRUE(s.at("single_grain_psd.lognormal_ks_p").pass);  // the sizes are still log-normal
+}
+
+TEST(SingleGrainCase, PowerLawFragmentsFailVuong) {
+  // Vuong's test compares the two laws on the fragment counts: a power-law sample must prefer the power
+  // law. (The volume-weighted KS test is not asked to reject it: weighted by d^3, a power law of exponent
+  // 2.45 < 4 puts its volume in the few largest fragments, so the KS test has almost no effective sample.)
+  const auto c = make_single_grain_case();
+  const auto s = by_name(c->evaluate(Tier::kCi, ensemble(Area::kExponential, Sizes::kPowerLaw), published()));
+  EXPECT_FALSE(s.at("single_grain_psd.vuong_z").pass) << s.at("single_grain_psd.vuong_z").measured;
+  EXPECT_TRUE(s.at("single_grain_fracture_area.exponential_r2").pass);
+}
+
+TEST(SingleGrainCase, TwoSizeFragmentsFailTheLogNormalKs) {
+  const auto c = make_single_grain_case();
+  const auto s = by_name(c->evaluate(Tier::kCi, ensemble(Area::kExponential, Sizes::kTwoSizes), published()));
+  const Statistic& ks = s.at("single_grain_psd.lognormal_ks_p");
+  EXPECT_FALSE(ks.pass) << ks.measured << " " << ks.note;
+  EXPECT_LT(ks.measured, 1e-3);
+}
+
+TEST(SingleGrainCase, FailedRealisationsAreCountedAndLeftOut) {
+  const auto c = make_single_grain_case();
+  auto records = ensemble(Area::kExponential, Sizes::kLogNormal);
+  const auto clean = by_name(c->evaluate(Tier::kCi, records, published()));
+  RunRecord bad;
+  bad.seed = 9999;
+  bad.ok = false;
+  bad.status = "nan";
+  records.push_back(bad);
+  const auto res = c->evaluate(Tier::kCi, records, published());
+  EXPECT_EQ(res.realisations, 5);
+  EXPECT_EQ(res.failed_realisations, 1);
+  const auto s = by_name(res);
+  for (const auto& [name, st] : clean) EXPECT_EQ(s.at(name).measured, st.measured) << name;
+}
+
+TEST(SingleGrainCase, NoRecordsGiveFailuresNotNumbers) {
+  const auto c = make_single_grain_case();
+  const auto res = c->evaluate(Tier::kCi, {}, published());
+  for (const Statistic& st : res.statistics) {
+    EXPECT_FALSE(st.pass) << st.name;
+    EXPECT_FALSE(std::isfinite(st.measured)) << st.name << " = " << st.measured;
+  }
+}
+
+TEST(SingleGrainCase, SameRecordsSameBits) {
+  const auto c = make_single_grain_case();
+  const auto a = c->evaluate(Tier::kCi, ensemble(Area::kExponential, Sizes::kLogNormal), published());
+  const auto b = c->evaluate(Tier::kCi, ensemble(Area::kExponential, Sizes::kLogNormal), published());
+  ASSERT_EQ(a.statistics.size(), b.statistics.size());
+  for (std::size_t i = 0; i < a.statistics.size(); ++i) {
+    EXPECT_EQ(a.statistics[i].measured, b.statistics[i].measured) << a.statistics[i].name;
+    EXPECT_EQ(a.statistics[i].note, b.statistics[i].note) << a.statistics[i].name;
+  }
+}
+
+TEST(SingleGrainCase, RealisationsUseTheTierCountsAndDistinctSeeds) {
+  const auto c = make_single_grain_case();
+  TierScenes scenes;
+  const auto ci = c->realisations(Tier::kCi, scenes);
+  const auto nightly = c->realisations(Tier::kNightly, scenes);
+  EXPECT_EQ(ci.size(), 4u);
+  EXPECT_EQ(nightly.size(), 20u);
+  for (std::size_t i = 0; i < nightly.size(); ++i) {
+    EXPECT_EQ(nightly[i].seed, 2000u + i);
+    EXPECT_FALSE(nightly[i].stop.first_break);
+  }
+}
+
+}  // namespace
+}  // namespace crush::validation

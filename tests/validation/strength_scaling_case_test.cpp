@@ -1,0 +1,144 @@
+// The strength-scaling case (Fig. 3) evaluated on synthetic RunRecords: first breaks drawn with F_c = 2.0 d
+// kN/cm and sigma_zz_c = -98 / d MPa cm (15% log-normal scatter, as random grains give) must pass every
+// statistic and recover the laws; F_c ~ d^2 or a weaker criterion must fail the statistic that tests it.
+#define TOML_HEADER_ONLY 1
+#include <toml++/toml.h>
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "validation/cases/case.h"
+#include "validation/gsl_samples.h"
+
+namespace crush::validation {
+
+std::unique_ptr<ValidationCase> make_strength_scaling_case();
+
+namespace {
+
+using stats::testing::GslRng;
+
+void flatten(const toml::table& t, const std::string& prefix, Published& out) {
+  for (const auto& [k, v] : t) {
+    const std::string key = prefix.empty() ? std::string(k.str()) : prefix + "." + std::string(k.str());
+    if (const auto* sub = v.as_table()) flatten(*sub, key, out);
+    else if (auto d = v.value<double>()) out[key] = *d;
+  }
+}
+
+const Published& published() {
+  static const Published p = [] {
+    Published out;
+    flatten(toml::parse_file(CRUSHBENCH_SOURCE_DIR "/data/published/iliev2019.toml"), "", out);
+    return out;
+  }();
+  return p;
+}
+
+struct Law {
+  double force_exponent = 1.0, force_kN = 2.0;      // F_c = force_kN (d / cm)^force_exponent
+  double stress_exponent = -1.0, stress_MPa = 98.0;  // |sigma_zz_c| = stress_MPa (d / cm)^stress_exponent
+};
+
+// Records in the order of the case's realisations(): for each scene, a first break on the law, with the
+// diameter the scene's generating sphere.
+std::vector<RunRecord> records_for(const ValidationCase& c, const Law& law, unsigned long seed = 5) {
+  GslRng rng(seed);
+  std::vector<RunRecord> out;
+  for (const Scene& s : c.realisations(Tier::kCi, TierScenes{})) {
+    const double d_cm = 2.0 * s.grain.size_m * 100.0;
+    RunRecord r;
+    r.seed = s.seed;
+    r.ok = true;
+    r.status = "first_break";
+    BreakEvent b;
+    b.top_force_N = 1e3 * law.force_kN * std::pow(d_cm, law.force_exponent) * gsl_ran_lognormal(rng.get(), 0.0, 0.15);
+    b.sigma_zz_Pa = -1e6 * law.stress_MPa * std::pow(d_cm, law.stress_exponent) * gsl_ran_lognormal(rng.get(), 0.0, 0.15);
+    b.diameter_m = d_cm / 100.0;
+    r.first_break = b;
+    out.push_back(r);
+  }
+  return out;
+}
+
+std::map<std::string, Statistic> by_name(const CaseResult& res) {
+  std::map<std::string, Statistic> m;
+  for (const Statistic& s : res.statistics) m[s.name] = s;
+  return m;
+}
+
+TEST(StrengthScalingCase, FiveSizesOverADecadeTenEach) {
+  const auto c = make_strength_scaling_case();
+  const auto scenes = c->realisations(Tier::kCi, TierScenes{});
+  ASSERT_EQ(scenes.size(), 50u);
+  std::map<double, int> per_size;
+  for (const Scene& s : scenes) {
+    ++per_size[s.grain.size_m];
+    EXPECT_TRUE(s.stop.first_break);
+    EXPECT_EQ(s.grain.half_axes, Vec3(1.0, 1.0, 1.0));  // sphere-generated
+  }
+  ASSERT_EQ(per_size.size(), 5u);
+  for (const auto& [r, n] : per_size) EXPECT_EQ(n, 10) << r;
+  EXPECT_NEAR(per_size.rbegin()->first / per_size.begin()->first, 10.0, 1e-12);  // a decade of d
+}
+
+TEST(StrengthScalingCase, PaperLawsPassAndAreRecovered) {
+  const auto c = make_strength_scaling_case();
+  const auto s = by_name(c->evaluate(Tier::kCi, records_for(*c, Law{}), published()));
+  ASSERT_EQ(s.size(), 4u);
+  for (const auto& [name, st] : s) EXPECT_TRUE(st.pass) << name << " = " << st.measured;
+  // 50 points, 15% scatter over a decade: the slope's standard error is ~0.03, the prefactor's ~4%.
+  EXPECT_NEAR(s.at("strength_scaling.force_exponent").measured, 1.0, 0.1);
+  EXPECT_NEAR(s.at("strength_scaling.stress_exponent").measured, -1.0, 0.1);
+  EXPECT_NEAR(s.at("strength_scaling.force_prefactor_kN_per_cm").measured, 2.0, 0.2);
+  EXPECT_NEAR(s.at("strength_scaling.stress_prefactor_MPa_cm").measured, 98.0, 10.0);
+  const Statistic& fe = s.at("strength_scaling.force_exponent");
+  EXPECT_LT(fe.ci95_lo, fe.measured);
+  EXPECT_GT(fe.ci95_hi, fe.measured);
+}
+
+TEST(StrengthScalingCase, ForceGrowingWithTheAreaFailsTheExponent) {
+  const auto c = make_strength_scaling_case();
+  Law law;
+  law.force_exponent = 2.0;  // what a size-independent strength would give
+  law.stress_exponent = 0.0;
+  const auto s = by_name(c->evaluate(Tier::kCi, records_for(*c, law), published()));
+  EXPECT_FALSE(s.at("strength_scaling.force_exponent").pass);
+  EXPECT_FALSE(s.at("strength_scaling.stress_exponent").pass);
+}
+
+TEST(StrengthScalingCase, WeakCriterionFailsTheStressPrefactor) {
+  const auto c = make_strength_scaling_case();
+  Law law;
+  law.stress_MPa = 80.0;  // 18% below the paper: outside the +-10% tolerance
+  const auto s = by_name(c->evaluate(Tier::kCi, records_for(*c, law), published()));
+  EXPECT_FALSE(s.at("strength_scaling.stress_prefactor_MPa_cm").pass) << s.at("strength_scaling.stress_prefactor_MPa_cm").measured;
+  EXPECT_TRUE(s.at("strength_scaling.stress_exponent").pass);
+}
+
+TEST(StrengthScalingCase, RunsWithoutABreakAreCountedAsFailed) {
+  const auto c = make_strength_scaling_case();
+  auto records = records_for(*c, Law{});
+  records[0].first_break.reset();
+  records[1].ok = false;
+  const auto res = c->evaluate(Tier::kCi, records, published());
+  EXPECT_EQ(res.realisations, 50);
+  EXPECT_EQ(res.failed_realisations, 2);
+  for (const Statistic& st : res.statistics) EXPECT_TRUE(std::isfinite(st.measured)) << st.name;
+}
+
+TEST(StrengthScalingCase, SameRecordsSameBits) {
+  const auto c = make_strength_scaling_case();
+  const auto a = c->evaluate(Tier::kCi, records_for(*c, Law{}), published());
+  const auto b = c->evaluate(Tier::kCi, records_for(*c, Law{}), published());
+  ASSERT_EQ(a.statistics.size(), b.statistics.size());
+  for (std::size_t i = 0; i < a.statistics.size(); ++i)
+    EXPECT_EQ(a.statistics[i].measured, b.statistics[i].measured) << a.statistics[i].name;
+}
+
+}  // namespace
+}  // namespace crush::validation
