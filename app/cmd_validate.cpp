@@ -8,6 +8,10 @@
 // `mpirun -n P crushbench validate ...`, where only rank 0 evaluates, plots and writes (the other ranks
 // write nothing and exit 0). Records merged from other ranks are bit-identical to serial ones, so the
 // report's numbers do not depend on P (wall times aside).
+//
+// Every finished realisation is kept in DIR/records/realisation_<i>.json (written atomically by the rank
+// that ran it, with its scene and the executable's fingerprint), so a stopped nightly or full run keeps
+// what it had; `--resume` reads back those of the same scene and executable and runs only the rest.
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -53,6 +57,7 @@ struct ValidateOptions {
   std::vector<std::string> only;
   std::vector<std::string> set_single, set_bed;   // --set-single / --set-bed key=value on the tier's scenes
   bool no_plots = false;
+  bool resume = false;
   std::string reductions = std::string(CRUSHBENCH_DATA_DIR) + "/../benchmarks/results/vm/reductions";
 };
 
@@ -104,7 +109,8 @@ int run_validate(const ValidateOptions& o) {
   // Only rank 0 touches DIR; every rank learns whether it could, so all stop together.
   io::MpiSession mpi;
   std::error_code dir_error;
-  if (mpi.is_root()) fs::create_directories(o.out, dir_error);
+  // DIR/records keeps every finished realisation (a stopped run keeps them; --resume reads them back).
+  if (mpi.is_root()) fs::create_directories(o.out + "/records", dir_error);
   if (!mpi.all_ok(!dir_error)) {
     mpi.finalize();
     if (mpi.is_root()) throw app::UsageError("--out '" + o.out + "': cannot create: " + dir_error.message());
@@ -137,9 +143,21 @@ int run_validate(const ValidateOptions& o) {
     if (index + 1 == first[k + 1] || done == total) std::cerr << "\n";
     std::cerr << std::flush;
   };
+  eo.record_dir = o.out + "/records";
+  eo.resume = o.resume;
+  std::size_t resumed = 0, mine = 0;
+  eo.on_resumed = [&](std::size_t) { ++resumed; };
+  const auto on_done = eo.on_done;
+  eo.on_done = [&](std::size_t index, std::size_t done, std::size_t total) {
+    mine = total;
+    on_done(index, done, total);
+  };
   std::vector<RunRecord> all_records;
   std::string why;
   const io::EnsembleStatus st = io::run_ensemble(mpi, todo, eo, all_records, why);
+  if (o.resume)
+    std::cerr << "validate: read back " << resumed << " of " << mine << " realisations from " << eo.record_dir
+              << (mpi.size() > 1 ? " (rank " + std::to_string(mpi.rank()) + ")" : std::string()) << "\n";
   if (st != io::EnsembleStatus::kOk) mpi.abort_job(std::string(io::to_string(st)) + ": " + why);
   const int ranks = mpi.size();
   mpi.finalize();
@@ -247,6 +265,9 @@ const bool registered = crush::app::register_command(
            ->expected(1)
            ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
        sub.add_flag("--no-plots", o->no_plots, "skip the PNG figures");
+       sub.add_flag("--resume", o->resume,
+                    "read back the realisations kept in DIR/records by an earlier (stopped) run of the same scenes "
+                    "and the same executable instead of running them again");
        sub.add_option("--reductions", o->reductions,
                       "folder of kept reduction sweeps (reductions_*.json) summarised in the report; default "
                       "benchmarks/results/vm/reductions");

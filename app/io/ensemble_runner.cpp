@@ -9,9 +9,13 @@
 #include <cstdio>
 #include <cstdlib>
 #include <exception>
+#include <fstream>
+#include <iterator>
 #include <stdexcept>
 
+#include "app/io/atomic_file.h"
 #include "app/io/record_json.h"
+#include "app/io/scene_file.h"
 
 namespace crush::io {
 
@@ -152,6 +156,46 @@ validation::RunRecord run_one_realisation(const Scene& scene, const validation::
   }
 }
 
+std::uint64_t executable_fingerprint() {
+  static const std::uint64_t value = [] {
+    std::ifstream f("/proc/self/exe", std::ios::binary);
+    if (!f) return std::uint64_t{0};
+    std::uint64_t h = 1469598103934665603ull;
+    char buf[1 << 16];
+    while (f.read(buf, sizeof buf) || f.gcount() > 0) {
+      for (std::streamsize i = 0; i < f.gcount(); ++i) {
+        h ^= static_cast<unsigned char>(buf[i]);
+        h *= 1099511628211ull;
+      }
+      if (!f) break;
+    }
+    return h;
+  }();
+  return value;
+}
+
+namespace {
+
+std::string record_path(const std::string& dir, std::size_t index) {
+  return dir + "/realisation_" + std::to_string(index) + ".json";
+}
+
+// The kept record of realisation `index` when it was made from the same scene by the same executable.
+bool read_kept_record(const std::string& dir, std::size_t index, const std::string& scene_toml,
+                      validation::RunRecord& out) {
+  std::string text;
+  if (read_whole_file(record_path(dir, index), text) != IoStatus::kOk) return false;
+  const nlohmann::json j = nlohmann::json::parse(text, nullptr, /*allow_exceptions=*/false);
+  if (!j.is_object() || !j.contains("scene") || !j.contains("executable") || !j.contains("record")) return false;
+  if (!j["scene"].is_string() || j["scene"].get<std::string>() != scene_toml) return false;
+  if (!j["executable"].is_string() || j["executable"].get<std::string>() != std::to_string(executable_fingerprint()))
+    return false;
+  std::string why;
+  return record_from_json(j["record"], out, why) == RecordJsonStatus::kOk;
+}
+
+}  // namespace
+
 EnsembleStatus run_ensemble(const MpiSession& mpi, const std::vector<Scene>& scenes, const EnsembleOptions& options,
                             std::vector<validation::RunRecord>& out, std::string& why) {
   out.clear();
@@ -164,8 +208,27 @@ EnsembleStatus run_ensemble(const MpiSession& mpi, const std::vector<Scene>& sce
   std::vector<validation::RunRecord> local;
   local.reserve(mine.size());
   for (std::size_t k = 0; k < mine.size(); ++k) {
-    local.push_back(run_one_realisation(scenes[mine[k]], options.record));
-    if (options.on_done) options.on_done(mine[k], k + 1, mine.size());
+    const std::size_t i = mine[k];
+    if (options.record_dir.empty()) {
+      local.push_back(run_one_realisation(scenes[i], options.record));
+    } else {
+      const std::string scene_toml = scene_to_toml(scenes[i]);
+      validation::RunRecord kept;
+      if (options.resume && read_kept_record(options.record_dir, i, scene_toml, kept)) {
+        local.push_back(std::move(kept));
+        if (options.on_resumed) options.on_resumed(i);
+      } else {
+        local.push_back(run_one_realisation(scenes[i], options.record));
+        const nlohmann::json j = {{"index", i},
+                                  {"scene", scene_toml},
+                                  {"executable", std::to_string(executable_fingerprint())},
+                                  {"record", record_to_json(local.back())}};
+        // A record that cannot be kept costs only the resume; the run goes on.
+        if (write_file_atomic(record_path(options.record_dir, i), j.dump(), Durability::kNoFsync) != IoStatus::kOk)
+          std::fprintf(stderr, "crushbench: cannot keep %s\n", record_path(options.record_dir, i).c_str());
+      }
+    }
+    if (options.on_done) options.on_done(i, k + 1, mine.size());
   }
   if (!distributed) {
     out = std::move(local);

@@ -79,6 +79,16 @@ const char* to_string(EnsembleStatus s);
 
 struct EnsembleOptions {
   validation::RecordOptions record;
+  // Non-empty: every rank writes each finished record to record_dir/realisation_<i>.json (atomically, with
+  // the scene as exact TOML and the fingerprint of this executable), so a run that is stopped keeps the
+  // realisations it had finished. The folder must exist.
+  std::string record_dir;
+  // With record_dir: a realisation whose file holds the same scene and the same executable fingerprint
+  // is read back instead of run (bit-identical records; wall time is that of the first run). Any other
+  // file (another scene, another build, unreadable) is run again and overwritten.
+  bool resume = false;
+  // Called on each rank for every realisation read back from record_dir instead of run.
+  std::function<void(std::size_t index)> on_resumed;
   // Called on each rank after each of its own realisations: (realisation index, done on this rank,
   // total on this rank).
   std::function<void(std::size_t index, std::size_t done, std::size_t total)> on_done;
@@ -90,6 +100,10 @@ struct EnsembleOptions {
 // leaves the other ranks waiting. On failure `why` says what and which rank.
 EnsembleStatus run_ensemble(const MpiSession& mpi, const std::vector<Scene>& scenes, const EnsembleOptions& options,
                             std::vector<validation::RunRecord>& out, std::string& why);
+
+// FNV-1a (64 bit) of this process's executable file (/proc/self/exe): the same number means the same
+// code. 0 when the file cannot be read (resume then never matches).
+std::uint64_t executable_fingerprint();
 
 // One realisation as run_ensemble runs it (exceptions become an "internal_error" record).
 validation::RunRecord run_one_realisation(const Scene& scene, const validation::RecordOptions& options);

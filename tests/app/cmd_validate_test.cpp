@@ -1,8 +1,11 @@
 // crushbench validate: bad invocations exit 2 with one line naming the flag, the key or the value, and
-// write nothing (the runs themselves are the validation_ci ctest test).
+// write nothing (the runs themselves are the validation_ci ctest test); finished realisations are kept
+// in DIR/records and --resume reads back exactly those of the same scene (on the cheap strength case).
 #include <filesystem>
 #include <fstream>
 #include <string>
+
+#include <nlohmann/json.hpp>
 
 #include <gtest/gtest.h>
 
@@ -53,6 +56,56 @@ TEST(CmdValidate, BrokenReductionSweepExitsTwoBeforeRunning) {
   EXPECT_NE(r.err.find("reductions_a_b.json"), std::string::npos) << r.err;
   EXPECT_EQ(count_lines(r.err), 1) << r.err;
   EXPECT_FALSE(std::filesystem::exists(dir));
+}
+
+std::string read_text(const std::string& path) {
+  std::ifstream f(path);
+  return std::string(std::istreambuf_iterator<char>(f), std::istreambuf_iterator<char>());
+}
+
+int kept_records(const std::string& dir) {
+  int n = 0;
+  for (const auto& e : std::filesystem::directory_iterator(dir + "/records"))
+    n += e.path().filename().string().rfind("realisation_", 0) == 0 && e.path().extension() == ".json";
+  return n;
+}
+
+TEST(CmdValidate, KeepsEveryRealisationAndResumesToTheSameBits) {
+  const std::string dir = fresh_dir("resume");
+  const std::string cmd = "validate --tier ci --case strength_scaling --no-plots --reductions " + fresh_dir("none") +
+                          " --out " + dir;
+  std::filesystem::create_directories(fresh_dir("none"));
+  const CliResult first = run_crushbench(cmd);
+  ASSERT_EQ(first.exit_code == 0 || first.exit_code == 1, true) << first.err;
+  EXPECT_EQ(kept_records(dir), 50);  // 5 sizes x 10 grains
+  const auto a = nlohmann::json::parse(read_text(dir + "/report.json"));
+
+  const CliResult again = run_crushbench(cmd + " --resume");
+  ASSERT_EQ(again.exit_code, first.exit_code) << again.err;
+  EXPECT_NE(again.err.find("read back 50 of 50 realisations"), std::string::npos) << again.err;
+  const auto b = nlohmann::json::parse(read_text(dir + "/report.json"));
+  EXPECT_EQ(a["cases"], b["cases"]);  // every statistic, bit for bit (notes included)
+
+  // A damaged record and one of another scene are run again (and rewritten); the rest is read back.
+  std::ofstream(dir + "/records/realisation_3.json") << "{ truncated";
+  auto other = nlohmann::json::parse(read_text(dir + "/records/realisation_7.json"));
+  other["scene"] = other["scene"].get<std::string>() + "\n# edited\n";
+  std::ofstream(dir + "/records/realisation_7.json") << other.dump();
+  const CliResult third = run_crushbench(cmd + " --resume");
+  EXPECT_NE(third.err.find("read back 48 of 50 realisations"), std::string::npos) << third.err;
+  EXPECT_EQ(nlohmann::json::parse(read_text(dir + "/report.json"))["cases"], a["cases"]);
+  EXPECT_NO_THROW((void)nlohmann::json::parse(read_text(dir + "/records/realisation_3.json")));
+}
+
+TEST(CmdValidate, ResumeWithOtherOverridesRunsEverythingAgain) {
+  const std::string dir = fresh_dir("resume_other");
+  std::filesystem::create_directories(fresh_dir("none2"));
+  const std::string cmd = "validate --tier ci --case strength_scaling --no-plots --reductions " + fresh_dir("none2") +
+                          " --out " + dir;
+  const CliResult first = run_crushbench(cmd);
+  ASSERT_TRUE(first.exit_code == 0 || first.exit_code == 1) << first.err;
+  const CliResult other = run_crushbench(cmd + " --resume --set-single time.dt=1e-4");
+  EXPECT_NE(other.err.find("read back 0 of 50 realisations"), std::string::npos) << other.err;
 }
 
 }  // namespace
