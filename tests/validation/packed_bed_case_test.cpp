@@ -3,9 +3,6 @@
 // chains until the final load, first fracture at 18/102 of the final load, final strain 0.25) must pass,
 // and one that contradicts each finding must fail it. The published values are read from the real
 // data/published/iliev2019.toml, flattened as `crushbench validate` does.
-#define TOML_HEADER_ONLY 1
-#include <toml++/toml.h>
-
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -19,6 +16,7 @@
 
 #include "solver/dynamics/world.h"
 #include "validation/cases/case.h"
+#include "validation/published_values.h"
 #include "validation/gsl_samples.h"
 #include "validation/packed_bed_stats.h"
 
@@ -30,22 +28,7 @@ namespace {
 
 using stats::testing::GslRng;
 
-void flatten(const toml::table& t, const std::string& prefix, Published& out) {
-  for (const auto& [k, v] : t) {
-    const std::string key = prefix.empty() ? std::string(k.str()) : prefix + "." + std::string(k.str());
-    if (const auto* sub = v.as_table()) flatten(*sub, key, out);
-    else if (auto d = v.value<double>()) out[key] = *d;
-  }
-}
-
-const Published& published() {
-  static const Published p = [] {
-    Published out;
-    flatten(toml::parse_file(CRUSHBENCH_SOURCE_DIR "/data/published/iliev2019.toml"), "", out);
-    return out;
-  }();
-  return p;
-}
+using test_data::published;
 
 constexpr double kLoadsKN[] = {30.0, 54.0, 66.0, 78.0, 90.0, 102.0};
 constexpr double kFinalN = 20e3;  // the CI scene's final load

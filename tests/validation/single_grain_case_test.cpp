@@ -3,9 +3,6 @@
 // scale follows h^0.7) must pass every statistic, and ensembles that contradict each finding (a linear
 // A(u_z), power-law fragment sizes) must fail the statistic that tests it. The published values are read
 // from the real data/published/iliev2019.toml, flattened as `crushbench validate` does.
-#define TOML_HEADER_ONLY 1
-#include <toml++/toml.h>
-
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -15,6 +12,7 @@
 #include <vector>
 
 #include "validation/cases/case.h"
+#include "validation/published_values.h"
 #include "validation/gsl_samples.h"
 
 namespace crush::validation {
@@ -25,22 +23,7 @@ namespace {
 
 using stats::testing::GslRng;
 
-void flatten(const toml::table& t, const std::string& prefix, Published& out) {
-  for (const auto& [k, v] : t) {
-    const std::string key = prefix.empty() ? std::string(k.str()) : prefix + "." + std::string(k.str());
-    if (const auto* sub = v.as_table()) flatten(*sub, key, out);
-    else if (auto d = v.value<double>()) out[key] = *d;
-  }
-}
-
-const Published& published() {
-  static const Published p = [] {
-    Published out;
-    flatten(toml::parse_file(CRUSHBENCH_SOURCE_DIR "/data/published/iliev2019.toml"), "", out);
-    return out;
-  }();
-  return p;
-}
+using test_data::published;
 
 constexpr double kD0 = 0.05;                               // m, the initial grain's circumscribed d
 constexpr double kHeightsCm[] = {3.0, 2.0, 1.5, 1.0};      // the CI scene's snapshot heights

@@ -1,9 +1,6 @@
 // The strength-scaling case (Fig. 3) evaluated on synthetic RunRecords: first breaks drawn with F_c = 2.0 d
 // kN/cm and sigma_zz_c = -98 / d MPa cm (15% log-normal scatter, as random grains give) must pass every
 // statistic and recover the laws; F_c ~ d^2 or a weaker criterion must fail the statistic that tests it.
-#define TOML_HEADER_ONLY 1
-#include <toml++/toml.h>
-
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -12,6 +9,7 @@
 #include <vector>
 
 #include "validation/cases/case.h"
+#include "validation/published_values.h"
 #include "validation/gsl_samples.h"
 
 namespace crush::validation {
@@ -22,22 +20,7 @@ namespace {
 
 using stats::testing::GslRng;
 
-void flatten(const toml::table& t, const std::string& prefix, Published& out) {
-  for (const auto& [k, v] : t) {
-    const std::string key = prefix.empty() ? std::string(k.str()) : prefix + "." + std::string(k.str());
-    if (const auto* sub = v.as_table()) flatten(*sub, key, out);
-    else if (auto d = v.value<double>()) out[key] = *d;
-  }
-}
-
-const Published& published() {
-  static const Published p = [] {
-    Published out;
-    flatten(toml::parse_file(CRUSHBENCH_SOURCE_DIR "/data/published/iliev2019.toml"), "", out);
-    return out;
-  }();
-  return p;
-}
+using test_data::published;
 
 struct Law {
   double force_exponent = 1.0, force_kN = 2.0;      // F_c = force_kN (d / cm)^force_exponent
