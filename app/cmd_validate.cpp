@@ -145,18 +145,14 @@ int run_validate(const ValidateOptions& o) {
   };
   eo.record_dir = o.out + "/records";
   eo.resume = o.resume;
-  std::size_t resumed = 0, mine = 0;
+  std::size_t resumed = 0;
   eo.on_resumed = [&](std::size_t) { ++resumed; };
-  const auto on_done = eo.on_done;
-  eo.on_done = [&](std::size_t index, std::size_t done, std::size_t total) {
-    mine = total;
-    on_done(index, done, total);
-  };
   std::vector<RunRecord> all_records;
   std::string why;
   const io::EnsembleStatus st = io::run_ensemble(mpi, todo, eo, all_records, why);
   if (o.resume)
-    std::cerr << "validate: read back " << resumed << " of " << mine << " realisations from " << eo.record_dir
+    std::cerr << "validate: read back " << resumed << " of "
+              << io::owned_realisations(todo.size(), mpi.rank(), mpi.size()).size() << " realisations from " << eo.record_dir
               << (mpi.size() > 1 ? " (rank " + std::to_string(mpi.rank()) + ")" : std::string()) << "\n";
   if (st != io::EnsembleStatus::kOk) mpi.abort_job(std::string(io::to_string(st)) + ": " + why);
   const int ranks = mpi.size();

@@ -10,7 +10,6 @@
 #include <cstdlib>
 #include <exception>
 #include <fstream>
-#include <iterator>
 #include <stdexcept>
 
 #include "app/io/atomic_file.h"
