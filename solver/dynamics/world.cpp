@@ -83,12 +83,31 @@ int World::add_body(Body body) {
   return static_cast<int>(bodies_.size()) - 1;
 }
 
+// The last step's contacts stay readable between steps (observers take their snapshots after the
+// breakage that follows a step), so every edit of the body list keeps them consistent with it: the
+// contacts of a body that is removed or replaced go (they belonged to a grain that no longer exists; its
+// fragments get theirs at the next detection), and the indices above a removed body shift down with it.
+// The warm start does not depend on this: it was taken by id at the end of the step.
+void World::drop_contacts_of(int index) {
+  contacts_.erase(std::remove_if(contacts_.begin(), contacts_.end(),
+                                 [index](const Contact& c) { return c.b == index || c.a == index; }),
+                  contacts_.end());
+}
+
 void World::remove_body(int index) {
+  drop_contacts_of(index);
+  for (Contact& c : contacts_) {
+    if (!is_wall(c.a) && c.a > index) --c.a;
+    if (c.b > index) --c.b;
+  }
+  if (static_cast<std::size_t>(index) < inv_inertia_world_.size())
+    inv_inertia_world_.erase(inv_inertia_world_.begin() + index);
   bodies_.erase(bodies_.begin() + index);
   broad_phase_.reset();
 }
 
 int World::replace_with_pair(int index, Body first, Body second) {
+  drop_contacts_of(index);
   first.id = next_id_++;
   bodies_[static_cast<std::size_t>(index)] = std::move(first);
   broad_phase_.reset();

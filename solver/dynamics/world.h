@@ -141,9 +141,11 @@ class World {
 
   // Adds a grain; returns its index. The id is assigned by the world.
   int add_body(Body body);
-  // Removes body i (order of the others kept); its contacts' warm starts are dropped.
+  // Removes body i (order of the others kept); its contacts' warm starts are dropped. Its contacts leave
+  // contacts() and the others' body indices above i shift down, so contacts() stays consistent with bodies().
   void remove_body(int index);
-  // Replaces body i by `first` (keeping index i) and appends `second`; new ids for both.
+  // Replaces body i by `first` (keeping index i) and appends `second`; new ids for both. The old body's
+  // contacts leave contacts() (the new ones are found at the next step's detection).
   int replace_with_pair(int index, Body first, Body second);
 
   StepStats step();
@@ -152,6 +154,8 @@ class World {
   std::int64_t step_count() const { return steps_; }
   const std::vector<Body>& bodies() const { return bodies_; }
   std::vector<Body>& mutable_bodies() { return bodies_; }
+  // The contacts of the last step, with its impulses; after remove_body / replace_with_pair only those
+  // between bodies that are still there (indices and ids always match bodies()).
   const std::vector<Contact>& contacts() const { return contacts_; }
   const WorldParams& params() const { return params_; }
   WorldParams& mutable_params() { return params_; }
@@ -208,6 +212,7 @@ class World {
 
  private:
   void detect_contacts(StepStats& stats);
+  void drop_contacts_of(int index);
   void apply_impulse(const Contact& c, const Vec3& delta_local);
   Vec3 relative_velocity_local(const Contact& c) const;
   // Inverse of the top plate's (effective) mass in contact problems: 0 when kinematic or fixed.
