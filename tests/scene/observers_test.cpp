@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include "solver/breakage/failure_criterion.h"
 #include "solver/scene/observers.h"
 #include "tests/scene/verify_util.h"
 
@@ -60,6 +61,58 @@ TEST(PackingFraction, InvalidWithoutCylinder) {
   auto sim = test::build_or_fail(test::cube_scene(1));
   ASSERT_TRUE(sim);
   EXPECT_FALSE(packing_fraction(sim->world()).valid);
+}
+
+// The observers read the contacts after the breakage that follows a step. A column of three cubes at
+// rest: in Eq. (2) the uniaxial stress of a cube is (F_top + F_bottom) / (2 A), i.e. 2.5, 1.5 and 0.5 W / A
+// from the bottom up (W one cube's weight, A a face). With every strength set to 2 W / A after the
+// Weibull scaling only the bottom cube breaks, and max_generation = 0 removes its two fragments in the
+// same step. On that step the middle-top contact must remain, with both bodies renumbered, and
+// coordination numbers and contact pairs must not read past bodies(): before World kept its contacts
+// consistent this was an out-of-bounds write (AddressSanitizer in `make sanitize` reports a regression).
+TEST(Observers, ConsistentOnAStepThatRemovesGrains) {
+  Scene s = test::cube_scene(3);
+  const double h = s.grain.size_m;
+  s.breakage.enabled = true;
+  s.breakage.max_generation = 0;
+  s.solver.gs_tolerance = 1e-10;
+  {
+    auto probe = test::build_or_fail(s);
+    ASSERT_TRUE(probe);
+    const double weight = probe->world().bodies()[0].mass * 9.8;
+    const double face = 4 * h * h;
+    const WeibullValue f = critical_stress(1.0, 2 * h * std::sqrt(3.0), s.breakage.d0, s.breakage.weibull_m, s.breakage.pf);
+    ASSERT_TRUE(f.value > 0.0);
+    const double strength = 2.0 * weight / face / f.value;
+    s.breakage.sigma_C = s.breakage.sigma_T = s.breakage.sigma_S = strength;
+  }
+  auto sim = test::build_or_fail(s);
+  ASSERT_TRUE(sim);
+  const std::int64_t id_middle = sim->world().bodies()[1].id, id_top = sim->world().bodies()[2].id;
+  const SimulationStepInfo info = sim->step();
+  EXPECT_EQ(info.breaks, 1);
+  EXPECT_EQ(info.removed, 2);
+  const World& w = sim->world();
+  ASSERT_EQ(w.bodies().size(), 2u);
+  EXPECT_EQ(w.bodies()[0].id, id_middle);
+  EXPECT_EQ(w.bodies()[1].id, id_top);
+  ASSERT_FALSE(w.contacts().empty());
+  for (const Contact& c : w.contacts()) {
+    EXPECT_EQ(c.a, 0);
+    EXPECT_EQ(c.b, 1);
+    EXPECT_EQ(c.id_a, id_middle);
+    EXPECT_EQ(c.id_b, id_top);
+  }
+  const std::vector<int> z = coordination_numbers(w);
+  ASSERT_EQ(z.size(), 2u);
+  EXPECT_EQ(z[0], 1);
+  EXPECT_EQ(z[1], 1);
+  const std::vector<ContactPairRecord> pairs = contact_pairs(w, true);
+  ASSERT_EQ(pairs.size(), 1u);
+  EXPECT_EQ(pairs[0].generation_a, 0);
+  EXPECT_EQ(pairs[0].generation_b, 0);
+  // The weight of the top cube on the middle one, summed over the face's contact points.
+  EXPECT_NEAR(pairs[0].normal_force_N, w.bodies()[1].mass * 9.8, 1e-6 * w.bodies()[1].mass * 9.8);
 }
 
 }  // namespace
