@@ -1,0 +1,86 @@
+#include "solver/dynamics/friction_solver.h"
+
+namespace crush {
+
+const char* to_string(FrictionMethod m) {
+  switch (m) {
+    case FrictionMethod::kGaussSeidel: return "gauss_seidel";
+    case FrictionMethod::kProxNewton: return "prox_newton";
+  }
+  return "unknown";
+}
+
+const std::vector<FrictionMethod>& friction_methods() {
+  static const std::vector<FrictionMethod> all = {FrictionMethod::kGaussSeidel};
+  return all;
+}
+
+bool friction_method_from_string(const std::string& name, FrictionMethod& out) {
+  for (FrictionMethod m : friction_methods()) {
+    if (name == to_string(m)) {
+      out = m;
+      return true;
+    }
+  }
+  return false;
+}
+
+const char* to_string(SweepOrder o) {
+  switch (o) {
+    case SweepOrder::kForward: return "forward";
+    case SweepOrder::kSymmetric: return "symmetric";
+  }
+  return "unknown";
+}
+
+const char* to_string(FrictionSolveStatus s) {
+  switch (s) {
+    case FrictionSolveStatus::kConverged: return "converged";
+    case FrictionSolveStatus::kMaxSweeps: return "max_sweeps";
+    case FrictionSolveStatus::kMaxNewtonIterations: return "max_newton_iterations";
+    case FrictionSolveStatus::kLineSearchStalled: return "line_search_stalled";
+    case FrictionSolveStatus::kFactorisationFailed: return "factorisation_failed";
+    case FrictionSolveStatus::kInvalidInput: return "invalid_input";
+    case FrictionSolveStatus::kNumericalFailure: return "numerical_failure";
+  }
+  return "unknown";
+}
+
+namespace {
+
+FrictionSolveStatus from_gs(GaussSeidelStatus s) {
+  switch (s) {
+    case GaussSeidelStatus::kConverged: return FrictionSolveStatus::kConverged;
+    case GaussSeidelStatus::kMaxSweeps: return FrictionSolveStatus::kMaxSweeps;
+    case GaussSeidelStatus::kInvalidInput: return FrictionSolveStatus::kInvalidInput;
+    case GaussSeidelStatus::kNumericalFailure: return FrictionSolveStatus::kNumericalFailure;
+  }
+  return FrictionSolveStatus::kNumericalFailure;
+}
+
+}  // namespace
+
+FrictionSolverResult solve_friction_contact(const FrictionContactProblem& problem,
+                                            const FrictionSolverOptions& options, Eigen::VectorXd& r,
+                                            Eigen::VectorXd& u) {
+  FrictionSolverResult out;
+  if (options.method != FrictionMethod::kGaussSeidel) {
+    out.status = FrictionSolveStatus::kInvalidInput;
+    return out;
+  }
+  GaussSeidelOptions gs;
+  gs.tolerance = options.tolerance;
+  gs.max_sweeps = options.max_sweeps;
+  gs.warm_start = options.warm_start;
+  gs.relaxation = options.relaxation;
+  const GaussSeidelResult g = solve_gauss_seidel(problem, gs, r, u);
+  out.status = from_gs(g.status);
+  out.problem_status = g.problem_status;
+  out.error = g.error;
+  out.sweeps = g.sweeps;
+  out.local_not_converged = g.local_not_converged;
+  out.bad_block = g.bad_block;
+  return out;
+}
+
+}  // namespace crush

@@ -1,0 +1,86 @@
+// The one entry point to the friction-contact solvers: every caller (World::step, `crushbench
+// fclib-solve`, the FCLIB benchmarks and the performance profile) solves a FrictionContactProblem
+// (solver/dynamics/friction_contact.h: local form W, or the body form W = H M^-1 H^T that the world
+// assembles) through solve_friction_contact(), with the method named in the options.
+//
+// Convergence is decided everywhere by Siconos' error measure fc3d_error (friction_contact.h), computed
+// from u = W r + q recomputed from scratch for the returned r.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "solver/dynamics/friction_contact.h"
+
+namespace crush {
+
+enum class FrictionMethod : std::uint8_t {
+  // Nonlinear (projected) Gauss-Seidel with the exact local solver per contact (Siconos NSGS's scheme).
+  kGaussSeidel = 0,
+  // Gauss-Seidel sweeps to settle the active set, then a proximal-point iteration on the Alart-Curnier
+  // formulation with a semismooth Newton inside (sparse direct factorisation, Armijo line search).
+  kProxNewton,
+};
+const char* to_string(FrictionMethod m);
+// Every method, in a fixed order (benchmarks and profiles run them all).
+const std::vector<FrictionMethod>& friction_methods();
+// "gauss_seidel" / "prox_newton" (the to_string names); false for anything else.
+bool friction_method_from_string(const std::string& name, FrictionMethod& out);
+
+// The order of the contacts within a Gauss-Seidel sweep.
+enum class SweepOrder : std::uint8_t {
+  kForward = 0,   // 0, 1, ..., m-1 every sweep (Siconos NSGS)
+  kSymmetric,     // forward and backward sweeps alternate
+};
+const char* to_string(SweepOrder o);
+
+struct FrictionSolverOptions {
+  FrictionMethod method = FrictionMethod::kGaussSeidel;
+  double tolerance = 1e-8;      // on fc3d_error
+  bool warm_start = false;      // start from the r passed in (else from r = 0)
+  // Gauss-Seidel (the method itself, or the warm-up sweeps of kProxNewton).
+  int max_sweeps = 100000;      // one sweep = one local solve per contact
+  double relaxation = 1.0;      // r_c <- P_K(omega r_c_new + (1 - omega) r_c_old); 1 = plain
+  SweepOrder order = SweepOrder::kForward;
+  // kProxNewton: the Gauss-Seidel warm-up stops at this error or after this many sweeps, whichever first.
+  double warmup_tolerance = 1e-4;
+  int warmup_sweeps = 50;
+  // kProxNewton: cap on Newton iterations (linear solves) over all proximal steps.
+  int max_newton_iterations = 200;
+};
+
+enum class FrictionSolveStatus : std::uint8_t {
+  kConverged = 0,         // fc3d_error (recomputed from scratch) <= tolerance
+  kMaxSweeps,             // Gauss-Seidel: the sweep cap was reached
+  kMaxNewtonIterations,   // prox Newton: the Newton cap was reached
+  kLineSearchStalled,     // prox Newton: no descent along the Newton direction, and no progress by sweeps
+  kFactorisationFailed,   // prox Newton: the sparse factorisation failed
+  kInvalidInput,          // validate() failed, or a diagonal block is not a Delassus block (bad_block)
+  kNumericalFailure,      // NaN/inf appeared during the iterations
+};
+const char* to_string(FrictionSolveStatus s);
+
+struct FrictionSolverResult {
+  FrictionSolveStatus status = FrictionSolveStatus::kInvalidInput;
+  ProblemStatus problem_status = ProblemStatus::kOk;
+  double error = 0.0;              // fc3d_error of the returned r, from u recomputed from scratch
+  int sweeps = 0;                  // Gauss-Seidel sweeps (warm-up included)
+  int newton_iterations = 0;       // linear solves
+  int prox_iterations = 0;         // proximal steps (outer iterations)
+  int factorisations = 0;
+  int line_search_failures = 0;    // Newton steps whose line search found no descent (named, counted)
+  int factorisation_failures = 0;
+  long long local_not_converged = 0;  // local solves that hit their cap (their last iterate was used)
+  int bad_block = -1;              // first contact whose diagonal block was rejected
+};
+
+// Solves u = W r + q with r_c in K_mu, u_hat_c in K*_mu, r_c . u_hat_c = 0 (friction_contact.h) by the
+// method of the options. r and u are resized to 3m; on return u = W r + q for the returned r.
+FrictionSolverResult solve_friction_contact(const FrictionContactProblem& problem,
+                                            const FrictionSolverOptions& options, Eigen::VectorXd& r,
+                                            Eigen::VectorXd& u);
+
+}  // namespace crush
