@@ -3,6 +3,9 @@
 #include <algorithm>
 #include <cmath>
 
+#include <Eigen/Cholesky>
+
+#include "solver/dynamics/delassus_operator.h"
 #include "solver/dynamics/friction_tolerances.h"
 
 namespace crush {
@@ -13,6 +16,15 @@ const char* to_string(ProblemStatus s) {
     case ProblemStatus::kBadSize: return "bad_size";
     case ProblemStatus::kMissingMatrix: return "missing_matrix";
     case ProblemStatus::kNonFinite: return "non_finite";
+    case ProblemStatus::kBadInverseMass: return "bad_inverse_mass";
+  }
+  return "unknown";
+}
+
+const char* to_string(SweepOrder o) {
+  switch (o) {
+    case SweepOrder::kForward: return "forward";
+    case SweepOrder::kSymmetric: return "symmetric";
   }
   return "unknown";
 }
@@ -34,7 +46,31 @@ ProblemStatus validate(const FrictionContactProblem& p) {
   if (p.q.size() != n || static_cast<int>(p.mu.size()) != m) return ProblemStatus::kBadSize;
   const bool has_dense = p.W_dense.size() > 0;
   const bool has_blocks = !p.W_blocks.empty();
-  if (!has_dense && !has_blocks && m > 0) return ProblemStatus::kMissingMatrix;
+  const bool has_bodies = !p.body_form.empty();
+  if (!has_dense && !has_blocks && !has_bodies && m > 0) return ProblemStatus::kMissingMatrix;
+  if (has_bodies) {
+    const BodyForm& F = p.body_form;
+    if (F.bodies < 0 || static_cast<int>(F.inverse_mass.size()) != F.bodies ||
+        static_cast<int>(F.body.size()) != m || static_cast<int>(F.jacobian.size()) != m) {
+      return ProblemStatus::kBadSize;
+    }
+    for (int c = 0; c < m; ++c) {
+      const auto& b = F.body[static_cast<std::size_t>(c)];
+      if (b[0] < 0 || b[0] >= F.bodies || b[1] < -1 || b[1] >= F.bodies || b[0] == b[1]) return ProblemStatus::kBadSize;
+      if (!F.jacobian[static_cast<std::size_t>(c)][0].allFinite() ||
+          (b[1] >= 0 && !F.jacobian[static_cast<std::size_t>(c)][1].allFinite())) {
+        return ProblemStatus::kNonFinite;
+      }
+    }
+    for (const Mat6& im : F.inverse_mass) {
+      if (!im.allFinite()) return ProblemStatus::kNonFinite;
+      if ((im - im.transpose()).cwiseAbs().maxCoeff() > 1e-12 * im.cwiseAbs().maxCoeff()) {
+        return ProblemStatus::kBadInverseMass;
+      }
+      const Eigen::LLT<Mat6> llt(im);
+      if (llt.info() != Eigen::Success) return ProblemStatus::kBadInverseMass;
+    }
+  }
   if (has_dense) {
     if (p.W_dense.rows() != n || p.W_dense.cols() != n) return ProblemStatus::kBadSize;
     if (!p.W_dense.allFinite()) return ProblemStatus::kNonFinite;
@@ -92,6 +128,51 @@ Eigen::MatrixXd to_dense(const BlockSparseMatrix3& B) {
   return W;
 }
 
+BlockSparseMatrix3 to_block_sparse(const BodyForm& F, int m) {
+  // Contacts per body, then for each contact c the blocks W_cd = sum over shared bodies k of
+  // s J_ck M_k^-1 J_dk^T, in increasing d.
+  std::vector<std::vector<std::pair<int, int>>> at(static_cast<std::size_t>(F.bodies));  // (contact, side)
+  for (int c = 0; c < m; ++c)
+    for (int i = 0; i < 2; ++i) {
+      const int k = F.body[static_cast<std::size_t>(c)][static_cast<std::size_t>(i)];
+      if (k >= 0) at[static_cast<std::size_t>(k)].emplace_back(c, i);
+    }
+  BlockSparseMatrix3 B;
+  B.block_rows = m;
+  B.row_start.assign(static_cast<std::size_t>(m) + 1, 0);
+  std::vector<Mat3> row(static_cast<std::size_t>(m), Mat3::Zero());
+  std::vector<char> touched(static_cast<std::size_t>(m), 0);
+  std::vector<int> cols;
+  for (int c = 0; c < m; ++c) {
+    cols.clear();
+    for (int i = 0; i < 2; ++i) {
+      const int k = F.body[static_cast<std::size_t>(c)][static_cast<std::size_t>(i)];
+      if (k < 0) continue;
+      const Mat63 MJt = F.inverse_mass[static_cast<std::size_t>(k)] *
+                        F.jacobian[static_cast<std::size_t>(c)][static_cast<std::size_t>(i)].transpose();
+      for (const auto& [d, j] : at[static_cast<std::size_t>(k)]) {
+        row[static_cast<std::size_t>(d)].noalias() +=
+            F.jacobian[static_cast<std::size_t>(d)][static_cast<std::size_t>(j)] * MJt;
+        if (!touched[static_cast<std::size_t>(d)]) {
+          touched[static_cast<std::size_t>(d)] = 1;
+          cols.push_back(d);
+        }
+      }
+    }
+    std::sort(cols.begin(), cols.end());
+    // Row c holds W_dc for the contacts d sharing a body with c; W_cd = (W_dc)^T since M^-1 is symmetric,
+    // but the transpose is taken explicitly so that the result does not rely on it.
+    for (int d : cols) {
+      B.col.push_back(d);
+      B.blocks.push_back(row[static_cast<std::size_t>(d)].transpose());
+      row[static_cast<std::size_t>(d)].setZero();
+      touched[static_cast<std::size_t>(d)] = 0;
+    }
+    B.row_start[static_cast<std::size_t>(c) + 1] = static_cast<int>(B.blocks.size());
+  }
+  return B;
+}
+
 namespace {
 
 void block_product_add(const BlockSparseMatrix3& B, const Eigen::VectorXd& r, Eigen::VectorXd& u) {
@@ -108,7 +189,10 @@ void block_product_add(const BlockSparseMatrix3& B, const Eigen::VectorXd& r, Ei
 
 void compute_velocity(const FrictionContactProblem& p, const Eigen::VectorXd& r, Eigen::VectorXd& u) {
   u = p.q;
-  if (!p.W_blocks.empty()) {
+  if (!p.body_form.empty()) {
+    detail::BodyOperator op(p.body_form);
+    op.begin(p.q, r, u);
+  } else if (!p.W_blocks.empty()) {
     block_product_add(p.W_blocks, r, u);
   } else if (p.W_dense.size() > 0) {
     u.noalias() += p.W_dense * r;
@@ -135,65 +219,113 @@ double fc3d_error(const FrictionContactProblem& p, const Eigen::VectorXd& r, Eig
   return e;
 }
 
-GaussSeidelResult solve_gauss_seidel(const FrictionContactProblem& p, const GaussSeidelOptions& opt,
-                                     Eigen::VectorXd& r, Eigen::VectorXd& u) {
-  GaussSeidelResult res;
-  res.problem_status = validate(p);
-  if (res.problem_status != ProblemStatus::kOk || !(opt.tolerance >= 0.0) || opt.max_sweeps < 0 ||
-      !(opt.relaxation > 0.0 && opt.relaxation < 2.0)) {
-    res.status = GaussSeidelStatus::kInvalidInput;
-    return res;
-  }
-  const int m = p.contacts;
-  const Eigen::Index n = 3 * static_cast<Eigen::Index>(m);
+namespace detail {
 
-  // Block-sparse rows (converted once from the dense form if that is all we have).
-  BlockSparseMatrix3 converted;
-  const BlockSparseMatrix3& B = p.W_blocks.empty() ? (converted = to_block_sparse(p.W_dense)) : p.W_blocks;
-
-  // Block-column copy of W, contiguous per column, for the scatter u += W_:c delta.
-  std::vector<int> col_start(static_cast<std::size_t>(m) + 1, 0);
-  for (int c : B.col) ++col_start[static_cast<std::size_t>(c) + 1];
-  for (int c = 0; c < m; ++c) col_start[static_cast<std::size_t>(c) + 1] += col_start[static_cast<std::size_t>(c)];
-  std::vector<int> col_row(B.blocks.size());
-  std::vector<Mat3> col_blocks(B.blocks.size());
-  std::vector<LocalCoulombBlock> local(static_cast<std::size_t>(m));
-  std::vector<char> has_diag(static_cast<std::size_t>(m), 0);
-  {
-    std::vector<int> fill(col_start.begin(), col_start.end() - 1);
-    for (int i = 0; i < m; ++i) {
-      for (int k = B.row_start[static_cast<std::size_t>(i)]; k < B.row_start[static_cast<std::size_t>(i) + 1]; ++k) {
-        const int j = B.col[static_cast<std::size_t>(k)];
-        const int slot = fill[static_cast<std::size_t>(j)]++;
-        col_row[static_cast<std::size_t>(slot)] = i;
-        col_blocks[static_cast<std::size_t>(slot)] = B.blocks[static_cast<std::size_t>(k)];
-        if (i == j) {
-          if (has_diag[static_cast<std::size_t>(i)]) {   // duplicate diagonal blocks: not a valid CSR here
-            res.status = GaussSeidelStatus::kInvalidInput;
-            res.problem_status = ProblemStatus::kBadSize;
-            return res;
-          }
-          has_diag[static_cast<std::size_t>(i)] = 1;
-          if (prepare_local_coulomb(B.blocks[static_cast<std::size_t>(k)], p.mu[static_cast<std::size_t>(i)],
-                                    local[static_cast<std::size_t>(i)]) == LocalStatus::kInvalidInput) {
-            res.status = GaussSeidelStatus::kInvalidInput;
-            res.bad_block = i;
-            return res;
-          }
-        }
+// ------------------------------------------------------------------ the two operators
+LocalOperator::LocalOperator(const BlockSparseMatrix3& B) : B_(B), m_(B.block_rows) {
+  diag_.assign(static_cast<std::size_t>(m_), Mat3::Zero());
+  col_start_.assign(static_cast<std::size_t>(m_) + 1, 0);
+  for (int c : B.col) ++col_start_[static_cast<std::size_t>(c) + 1];
+  for (int c = 0; c < m_; ++c) col_start_[static_cast<std::size_t>(c) + 1] += col_start_[static_cast<std::size_t>(c)];
+  col_row_.resize(B.blocks.size());
+  col_blocks_.resize(B.blocks.size());
+  std::vector<int> fill(col_start_.begin(), col_start_.end() - 1);
+  std::vector<char> has_diag(static_cast<std::size_t>(m_), 0);
+  for (int i = 0; i < m_; ++i) {
+    for (int k = B.row_start[static_cast<std::size_t>(i)]; k < B.row_start[static_cast<std::size_t>(i) + 1]; ++k) {
+      const int j = B.col[static_cast<std::size_t>(k)];
+      const int slot = fill[static_cast<std::size_t>(j)]++;
+      col_row_[static_cast<std::size_t>(slot)] = i;
+      col_blocks_[static_cast<std::size_t>(slot)] = B.blocks[static_cast<std::size_t>(k)];
+      if (i == j) {
+        if (has_diag[static_cast<std::size_t>(i)] && bad_contact_ < 0) bad_contact_ = i;   // duplicated
+        has_diag[static_cast<std::size_t>(i)] = 1;
+        diag_[static_cast<std::size_t>(i)] = B.blocks[static_cast<std::size_t>(k)];
       }
     }
   }
-  for (int i = 0; i < m; ++i) {
-    if (!has_diag[static_cast<std::size_t>(i)]) {
-      res.status = GaussSeidelStatus::kInvalidInput;
-      res.bad_block = i;
-      return res;
-    }
-  }
+  for (int i = 0; i < m_ && bad_contact_ < 0; ++i)
+    if (!has_diag[static_cast<std::size_t>(i)]) bad_contact_ = i;
+}
 
-  if (!opt.warm_start || r.size() != n || !r.allFinite()) r = Eigen::VectorXd::Zero(n);
-  compute_velocity(p, r, u);
+void LocalOperator::begin(const Eigen::VectorXd& q, const Eigen::VectorXd& r, Eigen::VectorXd& u) const {
+  u = q;
+  block_product_add(B_, r, u);
+}
+
+void LocalOperator::product(const Eigen::VectorXd& x, Eigen::VectorXd& y) const {
+  y = Eigen::VectorXd::Zero(3 * static_cast<Eigen::Index>(m_));
+  block_product_add(B_, x, y);
+}
+
+BodyOperator::BodyOperator(const BodyForm& form) : form_(form) {
+  const std::size_t m = form.body.size();
+  links_.resize(m);
+  diag_.resize(m);
+  mass_.resize(static_cast<std::size_t>(form.bodies));
+  for (int k = 0; k < form.bodies; ++k) mass_[static_cast<std::size_t>(k)] = form.inverse_mass[static_cast<std::size_t>(k)].inverse();
+  for (std::size_t c = 0; c < m; ++c) {
+    Link& l = links_[c];
+    l.b0 = form.body[c][0];
+    l.b1 = form.body[c][1];
+    l.J0 = form.jacobian[c][0];
+    l.MJt0 = form.inverse_mass[static_cast<std::size_t>(l.b0)] * l.J0.transpose();
+    Mat3 w = l.J0 * l.MJt0;
+    if (l.b1 >= 0) {
+      l.J1 = form.jacobian[c][1];
+      l.MJt1 = form.inverse_mass[static_cast<std::size_t>(l.b1)] * l.J1.transpose();
+      w.noalias() += l.J1 * l.MJt1;
+    }
+    diag_[c] = w;
+  }
+  v_.assign(static_cast<std::size_t>(form.bodies), Vec6::Zero());
+}
+
+void BodyOperator::begin(const Eigen::VectorXd& q, const Eigen::VectorXd& r, Eigen::VectorXd& u) {
+  std::vector<Vec6> f(static_cast<std::size_t>(form_.bodies), Vec6::Zero());   // H^T r per body
+  for (std::size_t c = 0; c < links_.size(); ++c) {
+    const Link& l = links_[c];
+    const Vec3 rc = r.segment<3>(3 * static_cast<Eigen::Index>(c));
+    f[static_cast<std::size_t>(l.b0)].noalias() += l.J0.transpose() * rc;
+    if (l.b1 >= 0) f[static_cast<std::size_t>(l.b1)].noalias() += l.J1.transpose() * rc;
+  }
+  for (int k = 0; k < form_.bodies; ++k)
+    v_[static_cast<std::size_t>(k)] = form_.inverse_mass[static_cast<std::size_t>(k)] * f[static_cast<std::size_t>(k)];
+  u.resize(q.size());
+  refresh(q, u);
+}
+
+void BodyOperator::refresh(const Eigen::VectorXd& q, Eigen::VectorXd& u) const {
+  for (int c = 0; c < contacts(); ++c) u.segment<3>(3 * c) = velocity(c, u, q);
+}
+
+void BodyOperator::product(const Eigen::VectorXd& x, Eigen::VectorXd& y) const {
+  std::vector<Vec6> f(static_cast<std::size_t>(form_.bodies), Vec6::Zero());
+  for (std::size_t c = 0; c < links_.size(); ++c) {
+    const Link& l = links_[c];
+    const Vec3 xc = x.segment<3>(3 * static_cast<Eigen::Index>(c));
+    f[static_cast<std::size_t>(l.b0)].noalias() += l.J0.transpose() * xc;
+    if (l.b1 >= 0) f[static_cast<std::size_t>(l.b1)].noalias() += l.J1.transpose() * xc;
+  }
+  for (int k = 0; k < form_.bodies; ++k)
+    f[static_cast<std::size_t>(k)] = form_.inverse_mass[static_cast<std::size_t>(k)] * f[static_cast<std::size_t>(k)];
+  y.resize(3 * static_cast<Eigen::Index>(links_.size()));
+  for (std::size_t c = 0; c < links_.size(); ++c) {
+    const Link& l = links_[c];
+    Vec3 yc = l.J0 * f[static_cast<std::size_t>(l.b0)];
+    if (l.b1 >= 0) yc.noalias() += l.J1 * f[static_cast<std::size_t>(l.b1)];
+    y.segment<3>(3 * static_cast<Eigen::Index>(c)) = yc;
+  }
+}
+
+// ------------------------------------------------------------------ Gauss-Seidel, once for both forms
+template <class Op>
+GaussSeidelResult gauss_seidel(const FrictionContactProblem& p, const GaussSeidelOptions& opt, Op& op,
+                               const std::vector<LocalCoulombBlock>& local, std::vector<double>& sigma_hint,
+                               Eigen::VectorXd& r, Eigen::VectorXd& u) {
+  GaussSeidelResult res;
+  const int m = p.contacts;
+  op.begin(p.q, r, u);
   res.error = fc3d_error_given_velocity(p, r, u);
   ++res.full_error_checks;
   if (res.error <= opt.tolerance) {
@@ -201,45 +333,45 @@ GaussSeidelResult solve_gauss_seidel(const FrictionContactProblem& p, const Gaus
     return res;
   }
 
-  // Per-contact slide root of the previous sweep: the local Newton starts there (2-4 steps instead of ~10).
-  std::vector<double> sigma_hint(static_cast<std::size_t>(m), 0.0);
   const bool relax = opt.relaxation != 1.0;
   const double omega = opt.relaxation;
   res.status = GaussSeidelStatus::kMaxSweeps;
   for (int sweep = 0; sweep < opt.max_sweeps; ++sweep) {
-    for (int c = 0; c < m; ++c) {
+    const bool forward = opt.order == SweepOrder::kForward || sweep % 2 == 0;
+    for (int k = 0; k < m; ++k) {
+      const int c = forward ? k : m - 1 - k;
       const LocalCoulombBlock& blk = local[static_cast<std::size_t>(c)];
       const Vec3 r_old = r.segment<3>(3 * c);
-      const Vec3 b = u.segment<3>(3 * c) - blk.W * r_old;   // q_c + sum_{j != c} W_cj r_j
+      const Vec3 b = op.velocity(c, u, p.q) - blk.W * r_old;   // q_c + sum_{j != c} W_cj r_j
       Vec3 r_new;
       const LocalStatus ls = solve_local_coulomb(blk, b, r_new, nullptr, &sigma_hint[static_cast<std::size_t>(c)]);
       if (ls == LocalStatus::kNotConverged) ++res.local_not_converged;
       if (ls == LocalStatus::kInvalidInput || !r_new.allFinite()) {
         res.status = GaussSeidelStatus::kNumericalFailure;
         res.sweeps = sweep + 1;
-        res.error = fc3d_error(p, r, &u);
+        op.begin(p.q, r, u);
+        res.error = fc3d_error_given_velocity(p, r, u);
         return res;
       }
       if (relax) r_new = project_on_coulomb_cone(omega * r_new + (1.0 - omega) * r_old, blk.mu);
       const Vec3 delta = r_new - r_old;
       if (delta(0) != 0.0 || delta(1) != 0.0 || delta(2) != 0.0) {
-        for (int k = col_start[static_cast<std::size_t>(c)]; k < col_start[static_cast<std::size_t>(c) + 1]; ++k) {
-          u.segment<3>(3 * col_row[static_cast<std::size_t>(k)]).noalias() +=
-              col_blocks[static_cast<std::size_t>(k)] * delta;
-        }
+        op.apply(c, delta, u);
         r.segment<3>(3 * c) = r_new;
       }
     }
     res.sweeps = sweep + 1;
+    op.refresh(p.q, u);
     const double cheap = fc3d_error_given_velocity(p, r, u);
     if (!std::isfinite(cheap)) {
       res.status = GaussSeidelStatus::kNumericalFailure;
-      res.error = fc3d_error(p, r, &u);
+      op.begin(p.q, r, u);
+      res.error = fc3d_error_given_velocity(p, r, u);
       return res;
     }
     if (cheap <= opt.tolerance || sweep + 1 == opt.max_sweeps) {
       // Confirm on u recomputed from scratch (this also clears the rounding drift of the updates).
-      compute_velocity(p, r, u);
+      op.begin(p.q, r, u);
       ++res.full_error_checks;
       res.error = fc3d_error_given_velocity(p, r, u);
       if (res.error <= opt.tolerance) {
@@ -249,6 +381,61 @@ GaussSeidelResult solve_gauss_seidel(const FrictionContactProblem& p, const Gaus
     }
   }
   return res;
+}
+
+template GaussSeidelResult gauss_seidel<LocalOperator>(const FrictionContactProblem&, const GaussSeidelOptions&,
+                                                       LocalOperator&, const std::vector<LocalCoulombBlock>&,
+                                                       std::vector<double>&, Eigen::VectorXd&, Eigen::VectorXd&);
+template GaussSeidelResult gauss_seidel<BodyOperator>(const FrictionContactProblem&, const GaussSeidelOptions&,
+                                                      BodyOperator&, const std::vector<LocalCoulombBlock>&,
+                                                      std::vector<double>&, Eigen::VectorXd&, Eigen::VectorXd&);
+
+namespace {
+
+template <class Op>
+GaussSeidelResult run_gauss_seidel(const FrictionContactProblem& p, const GaussSeidelOptions& opt, Op& op,
+                                   Eigen::VectorXd& r, Eigen::VectorXd& u) {
+  std::vector<LocalCoulombBlock> local;
+  const int bad = prepare_blocks(op, p.mu, local);
+  if (bad >= 0) {
+    GaussSeidelResult res;
+    res.status = GaussSeidelStatus::kInvalidInput;
+    res.bad_block = bad;
+    return res;
+  }
+  const Eigen::Index n = 3 * static_cast<Eigen::Index>(p.contacts);
+  if (!opt.warm_start || r.size() != n || !r.allFinite()) r = Eigen::VectorXd::Zero(n);
+  // Per-contact slide root of the previous sweep: the local Newton starts there (2-4 steps instead of ~10).
+  std::vector<double> sigma_hint(static_cast<std::size_t>(p.contacts), 0.0);
+  return gauss_seidel(p, opt, op, local, sigma_hint, r, u);
+}
+
+}  // namespace
+}  // namespace detail
+
+GaussSeidelResult solve_gauss_seidel(const FrictionContactProblem& p, const GaussSeidelOptions& opt,
+                                     Eigen::VectorXd& r, Eigen::VectorXd& u) {
+  GaussSeidelResult res;
+  res.problem_status = validate(p);
+  if (res.problem_status != ProblemStatus::kOk || !(opt.tolerance >= 0.0) || opt.max_sweeps < 0 ||
+      !(opt.relaxation > 0.0 && opt.relaxation < 2.0)) {
+    res.status = GaussSeidelStatus::kInvalidInput;
+    return res;
+  }
+  if (!p.body_form.empty()) {
+    detail::BodyOperator op(p.body_form);
+    return detail::run_gauss_seidel(p, opt, op, r, u);
+  }
+  BlockSparseMatrix3 converted;
+  const BlockSparseMatrix3& B = p.W_blocks.empty() ? (converted = to_block_sparse(p.W_dense)) : p.W_blocks;
+  detail::LocalOperator op(B);
+  if (!op.ok()) {
+    res.status = GaussSeidelStatus::kInvalidInput;
+    res.problem_status = ProblemStatus::kBadSize;
+    res.bad_block = op.bad_contact();
+    return res;
+  }
+  return detail::run_gauss_seidel(p, opt, op, r, u);
 }
 
 }  // namespace crush

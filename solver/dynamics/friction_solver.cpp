@@ -1,5 +1,7 @@
 #include "solver/dynamics/friction_solver.h"
 
+#include "solver/dynamics/prox_newton.h"
+
 namespace crush {
 
 const char* to_string(FrictionMethod m) {
@@ -11,7 +13,7 @@ const char* to_string(FrictionMethod m) {
 }
 
 const std::vector<FrictionMethod>& friction_methods() {
-  static const std::vector<FrictionMethod> all = {FrictionMethod::kGaussSeidel};
+  static const std::vector<FrictionMethod> all = {FrictionMethod::kGaussSeidel, FrictionMethod::kProxNewton};
   return all;
 }
 
@@ -23,14 +25,6 @@ bool friction_method_from_string(const std::string& name, FrictionMethod& out) {
     }
   }
   return false;
-}
-
-const char* to_string(SweepOrder o) {
-  switch (o) {
-    case SweepOrder::kForward: return "forward";
-    case SweepOrder::kSymmetric: return "symmetric";
-  }
-  return "unknown";
 }
 
 const char* to_string(FrictionSolveStatus s) {
@@ -64,8 +58,15 @@ FrictionSolverResult solve_friction_contact(const FrictionContactProblem& proble
                                             const FrictionSolverOptions& options, Eigen::VectorXd& r,
                                             Eigen::VectorXd& u) {
   FrictionSolverResult out;
-  if (options.method != FrictionMethod::kGaussSeidel) {
+  out.problem_status = validate(problem);
+  if (out.problem_status != ProblemStatus::kOk || !(options.tolerance >= 0.0) || options.max_sweeps < 0 ||
+      options.warmup_sweeps < 0 || options.max_newton_iterations < 0 ||
+      !(options.relaxation > 0.0 && options.relaxation < 2.0)) {
     out.status = FrictionSolveStatus::kInvalidInput;
+    return out;
+  }
+  if (options.method == FrictionMethod::kProxNewton) {
+    out = solve_prox_newton(problem, options, r, u);
     return out;
   }
   GaussSeidelOptions gs;
@@ -73,6 +74,7 @@ FrictionSolverResult solve_friction_contact(const FrictionContactProblem& proble
   gs.max_sweeps = options.max_sweeps;
   gs.warm_start = options.warm_start;
   gs.relaxation = options.relaxation;
+  gs.order = options.order;
   const GaussSeidelResult g = solve_gauss_seidel(problem, gs, r, u);
   out.status = from_gs(g.status);
   out.problem_status = g.problem_status;

@@ -30,12 +30,11 @@ const std::vector<FrictionMethod>& friction_methods();
 // "gauss_seidel" / "prox_newton" (the to_string names); false for anything else.
 bool friction_method_from_string(const std::string& name, FrictionMethod& out);
 
-// The order of the contacts within a Gauss-Seidel sweep.
-enum class SweepOrder : std::uint8_t {
-  kForward = 0,   // 0, 1, ..., m-1 every sweep (Siconos NSGS)
-  kSymmetric,     // forward and backward sweeps alternate
-};
-const char* to_string(SweepOrder o);
+// How kProxNewton solves the proximal steps of a body-form problem (prox_newton.h): the Alart-Curnier
+// semismooth Newton that the local form uses (fast where the active set settles), the augmented Lagrangian
+// in the body velocities (robust: convex steps with De Saxce's term held fixed), or the first until it
+// stalls and then the second.
+enum class BodyInnerSolver : std::uint8_t { kHybrid = 0, kAlartCurnier, kPrimalAugmentedLagrangian };
 
 struct FrictionSolverOptions {
   FrictionMethod method = FrictionMethod::kGaussSeidel;
@@ -50,6 +49,17 @@ struct FrictionSolverOptions {
   int warmup_sweeps = 50;
   // kProxNewton: cap on Newton iterations (linear solves) over all proximal steps.
   int max_newton_iterations = 200;
+  // kProxNewton on a body-form problem: the inner solve of each proximal step (prox_newton.h).
+  BodyInnerSolver body_inner = BodyInnerSolver::kHybrid;
+  // When set, kProxNewton appends one entry per proximal step (for benchmarks and tests).
+  struct TraceEntry {
+    int prox_step;
+    double alpha;            // regularisation of the step, relative to W_NN
+    int newton_iterations;   // cumulative
+    double error;            // fc3d_error after the step
+    bool stalled;            // the inner solve stopped for lack of progress
+  };
+  std::vector<TraceEntry>* trace = nullptr;
 };
 
 enum class FrictionSolveStatus : std::uint8_t {

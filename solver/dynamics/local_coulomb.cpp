@@ -348,6 +348,29 @@ Vec3 project_on_coulomb_cone(const Vec3& x, double mu) {
   return Vec3(n, mu * n * x(1) / norm_t, mu * n * x(2) / norm_t);
 }
 
+Vec3 project_on_coulomb_cone(const Vec3& x, double mu, Mat3& D) {
+  const double norm_t = std::sqrt(x(1) * x(1) + x(2) * x(2));
+  if (mu * norm_t <= -x(0)) {   // in the polar cone
+    D.setZero();
+    return Vec3::Zero();
+  }
+  if (norm_t <= mu * x(0)) {    // inside
+    D.setIdentity();
+    return x;
+  }
+  const double k = 1.0 / (mu * mu + 1.0);
+  const double n = (mu * norm_t + x(0)) / (mu * mu + 1.0);   // as project_on_coulomb_cone
+  const double h1 = x(1) / norm_t, h2 = x(2) / norm_t;
+  const double c = mu * n / norm_t;   // tangential stretch of the projected disk
+  D(0, 0) = k;
+  D(0, 1) = D(1, 0) = k * mu * h1;
+  D(0, 2) = D(2, 0) = k * mu * h2;
+  D(1, 1) = k * mu * mu * h1 * h1 + c * (1.0 - h1 * h1);
+  D(2, 2) = k * mu * mu * h2 * h2 + c * (1.0 - h2 * h2);
+  D(1, 2) = D(2, 1) = k * mu * mu * h1 * h2 - c * h1 * h2;
+  return Vec3(n, mu * n * x(1) / norm_t, mu * n * x(2) / norm_t);   // as project_on_coulomb_cone, bit for bit
+}
+
 double local_coulomb_error_squared(const Vec3& r, const Vec3& u, double mu) {
   // De Saxce's modified velocity u_hat = u + mu |u_T| e_N; natural map r - P_K(r - u_hat), rho = 1.
   const Vec3 x(r(0) - u(0) - mu * std::sqrt(u(1) * u(1) + u(2) * u(2)), r(1) - u(1), r(2) - u(2));

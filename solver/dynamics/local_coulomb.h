@@ -78,4 +78,10 @@ double local_coulomb_error_squared(const Vec3& r, const Vec3& u, double mu);
 // Euclidean projection onto K_mu = {|x_T| <= mu x_N}, exactly as Siconos' projectionOnCone.
 Vec3 project_on_coulomb_cone(const Vec3& x, double mu);
 
+// The same with its (generalized) Jacobian D = dP/dx: I inside the cone, 0 in its polar, and on the way to
+// the boundary, with n = (mu |x_T| + x_N) / (1 + mu^2) and h = x_T / |x_T|:
+//   D = [ 1, mu h^T ; mu h, mu^2 h h^T + (1 + mu^2) (mu n / |x_T|) (I - h h^T) ] / (1 + mu^2),
+// symmetric with eigenvalues in [0, 1]. Used by the Newton methods (prox_newton.h).
+Vec3 project_on_coulomb_cone(const Vec3& x, double mu, Mat3& D);
+
 }  // namespace crush

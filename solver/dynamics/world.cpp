@@ -10,6 +10,7 @@ const char* to_string(StepStatus s) {
   switch (s) {
     case StepStatus::kOk: return "ok";
     case StepStatus::kNotConverged: return "not_converged";
+    case StepStatus::kSolverFailed: return "solver_failed";
     case StepStatus::kNonFiniteState: return "non_finite_state";
     case StepStatus::kContactFailed: return "contact_failed";
   }
@@ -36,13 +37,6 @@ Mat3 skew(const Vec3& r) {
   Mat3 s;
   s << 0, -r.z(), r.y(), r.z(), 0, -r.x(), -r.y(), r.x(), 0;
   return s;
-}
-
-// Velocity change at lever arm r of a body with inverse mass im and world inverse inertia ii per unit
-// impulse: (im I - [r]x ii [r]x).
-Mat3 point_compliance(double im, const Mat3& ii, const Vec3& r) {
-  const Mat3 s = skew(r);
-  return im * Mat3::Identity() - s * ii * s;
 }
 
 Quat integrate_rotation(const Quat& q, const Vec3& omega, double dt) {
@@ -300,33 +294,35 @@ void World::apply_impulse(const Contact& c, const Vec3& delta_local) {
   }
 }
 
-StepStats World::step() {
-  StepStats stats;
-  const double dt = params_.dt, theta = params_.theta;
-  const int n = static_cast<int>(bodies_.size());
-
-  // Start-of-step velocities (for the theta position update and the gap prediction).
-  std::vector<Vec3> v0(static_cast<std::size_t>(n)), w0(static_cast<std::size_t>(n));
-  for (int i = 0; i < n; ++i) {
-    v0[static_cast<std::size_t>(i)] = bodies_[static_cast<std::size_t>(i)].velocity;
-    w0[static_cast<std::size_t>(i)] = bodies_[static_cast<std::size_t>(i)].angular_velocity;
+// ------------------------------------------------------------------ the stages of a step
+World::StepStart World::start_of_step() const {
+  StepStart s;
+  const std::size_t n = bodies_.size();
+  s.v.resize(n);
+  s.w.resize(n);
+  s.pose.resize(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    s.v[i] = bodies_[i].velocity;
+    s.w[i] = bodies_[i].angular_velocity;
+    s.pose[i] = bodies_[i].pose;
   }
-  const double top_v0 = top_v_;
-  std::vector<Pose> pose0(static_cast<std::size_t>(n));
-  for (int i = 0; i < n; ++i) pose0[static_cast<std::size_t>(i)] = bodies_[static_cast<std::size_t>(i)].pose;
+  s.top_v = top_v_;
+  return s;
+}
 
-  detect_contacts(stats);
-
-  // Gap bias from the start-of-step normal velocities, before the free motion.
-  inv_inertia_world_.resize(static_cast<std::size_t>(n));
-  for (int i = 0; i < n; ++i) inv_inertia_world_[static_cast<std::size_t>(i)] = bodies_[static_cast<std::size_t>(i)].inverse_inertia_world();
+void World::gap_biases() {
+  const double dt = params_.dt, theta = params_.theta;
+  inv_inertia_world_.resize(bodies_.size());
+  for (std::size_t i = 0; i < bodies_.size(); ++i) inv_inertia_world_[i] = bodies_[i].inverse_inertia_world();
   for (Contact& c : contacts_) {
     const double un0 = relative_velocity_local(c).x();
     const double predicted = c.gap + dt * (1.0 - theta) * un0;
     c.bias = predicted > 0.0 ? predicted / (theta * dt) : params_.overlap_recovery * predicted / (theta * dt);
   }
+}
 
-  // Free velocities.
+void World::free_velocities() {
+  const double dt = params_.dt, theta = params_.theta;
   const double t_theta = time_ + theta * dt;
   for (Body& b : bodies_) {
     b.velocity += dt * params_.gravity;
@@ -334,10 +330,9 @@ StepStats World::step() {
     const Vec3 gyro = -b.angular_velocity.cross(iw * b.angular_velocity);
     b.angular_velocity += dt * (b.inverse_inertia_world() * gyro);
   }
-  const bool servo = walls_.top_mode == TopPlateMode::kDisplacement && walls_.top_stiffness > 0.0;
   if (walls_.top_mode == TopPlateMode::kForce) {
     top_v_ += dt * (params_.gravity.z() - top_load(t_theta) / walls_.top_mass);
-  } else if (servo) {
+  } else if (servo()) {
     // Implicit spring-damper towards the end-of-step target: (m + dt^2 k + dt c) v+ = m v + dt k (z*+ - z)
     // + dt c v* (+ contact impulses, through top_inverse_mass()).
     const double k = walls_.top_stiffness, m = walls_.top_mass;
@@ -349,202 +344,291 @@ StepStats World::step() {
   } else {
     top_v_ = 0.0;
   }
+}
 
-  // Delassus blocks and warm start.
-  for (Contact& c : contacts_) {
-    const Body& b = bodies_[static_cast<std::size_t>(c.b)];
-    Mat3 w = point_compliance(1.0 / b.mass, inv_inertia_world_[static_cast<std::size_t>(c.b)], c.r_b);
+void World::assemble_problem() {
+  // Body form: grain i is body i; a top plate that moves under the contact impulses (force control, or the
+  // servo of displacement control) is body n with z as its only coupled coordinate.
+  const int n = static_cast<int>(bodies_.size());
+  const int m = static_cast<int>(contacts_.size());
+  const double top_im = top_inverse_mass();
+  const int plate = top_im > 0.0 ? n : -1;
+  FrictionContactProblem& p = full_;
+  p = FrictionContactProblem{};
+  p.contacts = m;
+  BodyForm& F = p.body_form;
+  F.bodies = n + (plate >= 0 ? 1 : 0);
+  F.inverse_mass.resize(static_cast<std::size_t>(F.bodies));
+  for (int i = 0; i < n; ++i) {
+    Mat6& im = F.inverse_mass[static_cast<std::size_t>(i)];
+    im.setZero();
+    im.topLeftCorner<3, 3>() = Mat3::Identity() / bodies_[static_cast<std::size_t>(i)].mass;
+    im.bottomRightCorner<3, 3>() = inv_inertia_world_[static_cast<std::size_t>(i)];
+  }
+  // The plate's other five coordinates have zero Jacobian columns: any positive mass there.
+  if (plate >= 0) F.inverse_mass[static_cast<std::size_t>(plate)] = Mat6::Identity() * top_im;
+  F.body.resize(static_cast<std::size_t>(m));
+  F.jacobian.resize(static_cast<std::size_t>(m));
+  p.q.resize(3 * static_cast<Eigen::Index>(m));
+  p.mu.resize(static_cast<std::size_t>(m));
+  // u_c = C^T (v_b + w_b x r_b - v_a - w_a x r_a) + e e_N, with w x r = -[r]x w.
+  auto grain_block = [](const Mat3& frame, const Vec3& r, double sign) {
+    Mat36 J;
+    J.leftCols<3>() = sign * frame.transpose();
+    J.rightCols<3>() = -sign * frame.transpose() * skew(r);
+    return J;
+  };
+  for (int k = 0; k < m; ++k) {
+    const Contact& c = contacts_[static_cast<std::size_t>(k)];
+    auto& bodies = F.body[static_cast<std::size_t>(k)];
+    auto& J = F.jacobian[static_cast<std::size_t>(k)];
+    bodies = {c.b, -1};
+    J[0] = grain_block(c.frame, c.r_b, 1.0);
+    J[1].setZero();
     if (!is_wall(c.a)) {
-      const Body& a = bodies_[static_cast<std::size_t>(c.a)];
-      w += point_compliance(1.0 / a.mass, inv_inertia_world_[static_cast<std::size_t>(c.a)], c.r_a);
-    } else if (c.a == kTopPlate) {
-      w += Vec3::UnitZ() * Vec3::UnitZ().transpose() * top_inverse_mass();
+      bodies[1] = c.a;
+      J[1] = grain_block(c.frame, c.r_a, -1.0);
+    } else if (c.a == kTopPlate && plate >= 0) {
+      bodies[1] = plate;
+      J[1].col(2) = -c.frame.transpose() * Vec3::UnitZ();
     }
-    Mat3 local = c.frame.transpose() * w * c.frame;
-    local = 0.5 * (local + local.transpose()).eval();
-    prepare_local_coulomb(local, c.mu, c.block);
-    c.impulse = Vec3::Zero();
-    if (params_.warm_start) {
-      // The nearest remembered point of the same pair within 0.1 d, each remembered point used once
-      // (a manifold that gained a point must not count an old impulse twice).
-      const auto it = remembered_.find({c.id_a, c.id_b});
-      if (it != remembered_.end()) {
-        const Vec3 pb = b.pose.apply_inverse(c.point);
-        double best = 0.1 * b.diameter;
-        best *= best;
-        Remembered* pick = nullptr;
-        for (Remembered& m : it->second) {
-          if (m.used) continue;
-          const double d2 = (m.point_in_b - pb).squaredNorm();
-          if (d2 < best) {
-            best = d2;
-            pick = &m;
-          }
-        }
-        if (pick) {
-          pick->used = true;
-          // An impulse is a force times dt: when the step changed (deposition -> loading), rescale.
-          const double scale = remembered_dt_ > 0.0 && remembered_dt_ != dt ? dt / remembered_dt_ : 1.0;
-          c.impulse = project_on_coulomb_cone(c.frame.transpose() * (scale * pick->impulse_world), c.mu);
-        }
+    Vec3 q = relative_velocity_local(c);   // the free velocities (impulses not yet applied)
+    q.x() += c.bias;
+    p.q.segment<3>(3 * k) = q;
+    p.mu[static_cast<std::size_t>(k)] = c.mu;
+  }
+}
+
+void World::warm_start_impulses(Eigen::VectorXd& r0) {
+  const double dt = params_.dt;
+  r0 = Eigen::VectorXd::Zero(3 * static_cast<Eigen::Index>(contacts_.size()));
+  if (!params_.warm_start) return;
+  for (std::size_t k = 0; k < contacts_.size(); ++k) {
+    Contact& c = contacts_[k];
+    // The nearest remembered point of the same pair within 0.1 d, each remembered point used once
+    // (a manifold that gained a point must not count an old impulse twice).
+    const auto it = remembered_.find({c.id_a, c.id_b});
+    if (it == remembered_.end()) continue;
+    const Body& b = bodies_[static_cast<std::size_t>(c.b)];
+    const Vec3 pb = b.pose.apply_inverse(c.point);
+    double best = 0.1 * b.diameter;
+    best *= best;
+    Remembered* pick = nullptr;
+    for (Remembered& mem : it->second) {
+      if (mem.used) continue;
+      const double d2 = (mem.point_in_b - pb).squaredNorm();
+      if (d2 < best) {
+        best = d2;
+        pick = &mem;
       }
     }
+    if (!pick) continue;
+    pick->used = true;
+    // An impulse is a force times dt: when the step changed (deposition -> loading), rescale.
+    const double scale = remembered_dt_ > 0.0 && remembered_dt_ != dt ? dt / remembered_dt_ : 1.0;
+    r0.segment<3>(3 * static_cast<Eigen::Index>(k)) =
+        project_on_coulomb_cone(c.frame.transpose() * (scale * pick->impulse_world), c.mu);
+  }
+}
+
+namespace {
+
+// The rows `keep` of a body-form problem (all bodies kept).
+void extract_rows(const FrictionContactProblem& full, const std::vector<int>& keep, FrictionContactProblem& out) {
+  const int m = static_cast<int>(keep.size());
+  out.contacts = m;
+  out.W_dense.resize(0, 0);
+  out.W_blocks = BlockSparseMatrix3{};
+  out.body_form.bodies = full.body_form.bodies;
+  out.body_form.inverse_mass = full.body_form.inverse_mass;
+  out.body_form.body.resize(static_cast<std::size_t>(m));
+  out.body_form.jacobian.resize(static_cast<std::size_t>(m));
+  out.q.resize(3 * static_cast<Eigen::Index>(m));
+  out.mu.resize(static_cast<std::size_t>(m));
+  for (int k = 0; k < m; ++k) {
+    const std::size_t c = static_cast<std::size_t>(keep[static_cast<std::size_t>(k)]);
+    out.body_form.body[static_cast<std::size_t>(k)] = full.body_form.body[c];
+    out.body_form.jacobian[static_cast<std::size_t>(k)] = full.body_form.jacobian[c];
+    out.q.segment<3>(3 * k) = full.q.segment<3>(3 * static_cast<Eigen::Index>(c));
+    out.mu[static_cast<std::size_t>(k)] = full.mu[c];
+  }
+}
+
+// Normal velocity u_N = J v + q_N of every row of `full` for the body velocity changes v = M^-1 H^T r of the
+// impulses r on the rows `rows` of `full`.
+std::vector<double> normal_velocities(const FrictionContactProblem& full, const std::vector<int>& rows,
+                                      const Eigen::VectorXd& r) {
+  const BodyForm& F = full.body_form;
+  std::vector<Vec6> f(static_cast<std::size_t>(F.bodies), Vec6::Zero());
+  for (std::size_t k = 0; k < rows.size(); ++k) {
+    const std::size_t c = static_cast<std::size_t>(rows[k]);
+    const Vec3 rc = r.segment<3>(3 * static_cast<Eigen::Index>(k));
+    for (int i = 0; i < 2; ++i) {
+      const int b = F.body[c][static_cast<std::size_t>(i)];
+      if (b >= 0) f[static_cast<std::size_t>(b)].noalias() += F.jacobian[c][static_cast<std::size_t>(i)].transpose() * rc;
+    }
+  }
+  for (int b = 0; b < F.bodies; ++b) f[static_cast<std::size_t>(b)] = F.inverse_mass[static_cast<std::size_t>(b)] * f[static_cast<std::size_t>(b)];
+  std::vector<double> un(static_cast<std::size_t>(full.contacts));
+  for (int c = 0; c < full.contacts; ++c) {
+    double u = full.q(3 * c);
+    for (int i = 0; i < 2; ++i) {
+      const int b = F.body[static_cast<std::size_t>(c)][static_cast<std::size_t>(i)];
+      if (b >= 0) u += F.jacobian[static_cast<std::size_t>(c)][static_cast<std::size_t>(i)].row(0).dot(f[static_cast<std::size_t>(b)]);
+    }
+    un[static_cast<std::size_t>(c)] = u;
+  }
+  return un;
+}
+
+}  // namespace
+
+void World::solve_contacts(StepStats& stats) {
+  FrictionSolverOptions o;
+  o.method = params_.solver_method;
+  o.tolerance = params_.gs_tolerance;
+  o.max_sweeps = params_.gs_max_iterations;
+  o.relaxation = params_.gs_relaxation;
+  o.order = params_.gs_order;
+  o.warm_start = true;   // r holds the remembered impulses (zero without warm start)
+  o.warmup_tolerance = params_.newton_warmup_tolerance;
+  o.warmup_sweeps = params_.newton_warmup_sweeps;
+  o.max_newton_iterations = params_.newton_max_iterations;
+  const int m = static_cast<int>(contacts_.size());
+  stats.contacts = m;
+  Eigen::VectorXd r0;
+  warm_start_impulses(r0);
+
+  // The points that enter the solve: those the free motion closes (q_N <= 0) and those that carried an
+  // impulse last step. The others carry none (r = 0) as long as their end-of-step normal velocity
+  // u_N = J v + q_N stays >= 0 under the impulses found, which is checked after the solve; a point that
+  // fails the check joins and the problem is solved again (warm). The answer is thus a solution of the
+  // problem of all points. Why: a candidate whose gap does not close adds its e = g / (theta dt) to q, and
+  // Siconos' error divides by |q| (friction_contact.h), so the far candidates of the contact margin would
+  // make any tolerance meaningless (measured on a 50-grain bed: |q| = 225 m/s with them, 0.035 without).
+  std::vector<int> rows;
+  std::vector<char> in(static_cast<std::size_t>(m), 0);
+  for (int c = 0; c < m; ++c)
+    if (full_.q(3 * c) <= 0.0 || r0.segment<3>(3 * c).squaredNorm() > 0.0) {
+      rows.push_back(c);
+      in[static_cast<std::size_t>(c)] = 1;
+    }
+  Eigen::VectorXd r, u, r_all = r0;
+  FrictionSolverResult res;
+  res.status = FrictionSolveStatus::kConverged;
+  for (int round = 0; m > 0; ++round) {
+    extract_rows(full_, rows, problem_);
+    r.resize(3 * static_cast<Eigen::Index>(rows.size()));
+    for (std::size_t k = 0; k < rows.size(); ++k) r.segment<3>(3 * static_cast<Eigen::Index>(k)) = r_all.segment<3>(3 * rows[k]);
+    const FrictionSolverResult sub = rows.empty() ? FrictionSolverResult{} : solve_friction_contact(problem_, o, r, u);
+    if (!rows.empty()) {
+      res = sub;
+      stats.iterations += sub.sweeps;
+      stats.newton_iterations += sub.newton_iterations;
+      stats.line_search_failures += sub.line_search_failures;
+    }
+    ++stats.solve_rounds;
+    if (res.status == FrictionSolveStatus::kInvalidInput || r.size() != 3 * static_cast<Eigen::Index>(rows.size())) break;
+    r_all.setZero();
+    for (std::size_t k = 0; k < rows.size(); ++k) r_all.segment<3>(3 * rows[k]) = r.segment<3>(3 * static_cast<Eigen::Index>(k));
+    const std::vector<double> un = normal_velocities(full_, rows, r);
+    int joined = 0;
+    for (int c = 0; c < m; ++c)
+      if (!in[static_cast<std::size_t>(c)] && un[static_cast<std::size_t>(c)] < 0.0) {
+        in[static_cast<std::size_t>(c)] = 1;
+        ++joined;
+      }
+    if (joined == 0) break;
+    rows.clear();
+    for (int c = 0; c < m; ++c)
+      if (in[static_cast<std::size_t>(c)]) rows.push_back(c);
+  }
+  stats.solved_contacts = static_cast<int>(rows.size());
+  stats.solver_status = res.status;
+  stats.residual = res.error;
+  if (res.status != FrictionSolveStatus::kConverged) stats.status = StepStatus::kNotConverged;
+  if (res.status == FrictionSolveStatus::kInvalidInput) {
+    stats.status = StepStatus::kSolverFailed;
+    r_all.setZero();
+  }
+  for (int k = 0; k < m; ++k) {
+    Contact& c = contacts_[static_cast<std::size_t>(k)];
+    c.impulse = r_all.segment<3>(3 * k);
     if (c.impulse.squaredNorm() > 0.0) apply_impulse(c, c.impulse);
   }
-
-  // Nonlinear Gauss-Seidel. Convergence: the friction-contact residual, not the impulse change (with
-  // redundant contacts, e.g. the 4 corners of a face on a face, W is singular and the impulses may
-  // wander along its null space while the velocities are already right). Per contact
-  //   res_c = | r - P_K(r - u_hat / W_NN) |,  u_hat = u + e e_N + mu |u_T| e_N  (De Saxce),
-  // which is zero exactly at a solution and has the units of an impulse; the step converges when
-  // sqrt(sum res_c^2) <= gs_tolerance * sqrt(sum |r_c|^2) (or when every res_c is zero). Checked every
-  // kResidualEvery sweeps, as it costs about a sweep.
-  constexpr int kResidualEvery = 2;
-  stats.status = StepStatus::kOk;
-  stats.contacts = static_cast<int>(contacts_.size());
-  int iter = 0;
-  double residual = 0.0;
-  bool converged = contacts_.empty();
-  const std::size_t nc = contacts_.size();
-  while (!converged && iter < params_.gs_max_iterations) {
-    ++iter;
-    // Symmetric Gauss-Seidel: forward and backward sweeps alternate, which propagates load through
-    // chains (stacks, force chains) in both directions.
-    const bool forward = iter % 2 == 1;
-    for (std::size_t k = 0; k < nc; ++k) {
-      Contact& c = contacts_[forward ? k : nc - 1 - k];
-      if (!c.block.valid) continue;
-      Vec3 u = relative_velocity_local(c);
-      u.x() += c.bias;
-      const Vec3 b = u - c.block.W * c.impulse;
-      Vec3 r = c.impulse;
-      // The previous sweep's slide root starts Newton (2-4 evaluations instead of ~10 from the
-      // stiffness scale); the root itself is found to the same few ulps either way.
-      solve_local_coulomb(c.block, b, r, nullptr, &c.sigma_hint);
-      if (params_.gs_relaxation != 1.0)
-        r = project_on_coulomb_cone(c.impulse + params_.gs_relaxation * (r - c.impulse), c.mu);
-      const Vec3 dr = r - c.impulse;
-      if (dr.squaredNorm() > 0.0) apply_impulse(c, dr);
-      c.impulse = r;
-    }
-    if (iter % kResidualEvery == 0 || iter == params_.gs_max_iterations) {
-      double res2 = 0.0, r2 = 0.0;
-      for (const Contact& c : contacts_) {
-        if (!c.block.valid) continue;
-        Vec3 u = relative_velocity_local(c);
-        u.x() += c.bias + c.mu * std::hypot(u.y(), u.z());
-        const Vec3 d = c.impulse - project_on_coulomb_cone(c.impulse - u / c.block.W(0, 0), c.mu);
-        res2 += d.squaredNorm();
-        r2 += c.impulse.squaredNorm();
-      }
-      residual = r2 > 0.0 ? std::sqrt(res2 / r2) : std::sqrt(res2);
-      converged = res2 == 0.0 || residual <= params_.gs_tolerance;
-    }
-  }
-  stats.iterations = iter;
-  stats.residual = residual;
-  if (!converged) stats.status = StepStatus::kNotConverged;
-
   // Plate forces and active count.
+  const double dt = params_.dt;
   for (const Contact& c : contacts_) {
     if (c.impulse.x() > 0.0) ++stats.active_contacts;
     const Vec3 p = c.impulse_world();
     if (c.a == kTopPlate) stats.top_force += -p.z() / dt;
     if (c.a == kBottomPlate) stats.bottom_force += p.z() / dt;
   }
+}
 
+bool World::integrate(const StepStart& s0, StepStats& stats) {
+  const double dt = params_.dt, theta = params_.theta;
+  const std::size_t n = bodies_.size();
   // Check the state before committing positions.
   for (const Body& b : bodies_)
     if (!b.velocity.allFinite() || !b.angular_velocity.allFinite()) {
       stats.status = StepStatus::kNonFiniteState;
-      for (int i = 0; i < n; ++i) {
-        bodies_[static_cast<std::size_t>(i)].velocity = v0[static_cast<std::size_t>(i)];
-        bodies_[static_cast<std::size_t>(i)].angular_velocity = w0[static_cast<std::size_t>(i)];
+      for (std::size_t i = 0; i < n; ++i) {
+        bodies_[i].velocity = s0.v[i];
+        bodies_[i].angular_velocity = s0.w[i];
       }
-      top_v_ = top_v0;
-      return stats;
+      top_v_ = s0.top_v;
+      return false;
     }
-
   // Positions (theta-method).
-  for (int i = 0; i < n; ++i) {
-    Body& b = bodies_[static_cast<std::size_t>(i)];
-    const Vec3 v = (1.0 - theta) * v0[static_cast<std::size_t>(i)] + theta * b.velocity;
-    const Vec3 w = (1.0 - theta) * w0[static_cast<std::size_t>(i)] + theta * b.angular_velocity;
+  for (std::size_t i = 0; i < n; ++i) {
+    Body& b = bodies_[i];
+    const Vec3 v = (1.0 - theta) * s0.v[i] + theta * b.velocity;
+    const Vec3 w = (1.0 - theta) * s0.w[i] + theta * b.angular_velocity;
     b.pose.translation += dt * v;
     b.pose.rotation = integrate_rotation(b.pose.rotation, w, dt);
   }
-  if (servo) {
+  if (servo()) {
     top_z_ += dt * top_v_;  // implicit Euler, consistent with the spring's implicit velocity update
   } else if (walls_.top_mode == TopPlateMode::kDisplacement || walls_.top_mode == TopPlateMode::kForce) {
-    top_z_ += dt * ((1.0 - theta) * top_v0 + theta * top_v_);
+    top_z_ += dt * ((1.0 - theta) * s0.top_v + theta * top_v_);
   }
   if (walls_.top_mode == TopPlateMode::kDisplacement) top_target_z_ -= dt * walls_.top_rate;
+  return true;
+}
 
-  // Remember impulses for the next step's warm start, each point in b's body frame (start-of-step
-  // pose: a material point of b keeps its body coordinates, so the next step matches by proximity).
+void World::remember_impulses(const StepStart& s0) {
+  // Each point in b's body frame (start-of-step pose: a material point of b keeps its body coordinates, so
+  // the next step matches by proximity).
   remembered_.clear();
-  remembered_dt_ = dt;
-  if (params_.warm_start)
-    for (const Contact& c : contacts_)
-      if (c.impulse.squaredNorm() > 0.0)
-        remembered_[{c.id_a, c.id_b}].push_back(
-            {pose0[static_cast<std::size_t>(c.b)].apply_inverse(c.point), c.impulse_world(), false});
+  remembered_dt_ = params_.dt;
+  if (!params_.warm_start) return;
+  for (const Contact& c : contacts_)
+    if (c.impulse.squaredNorm() > 0.0)
+      remembered_[{c.id_a, c.id_b}].push_back(
+          {s0.pose[static_cast<std::size_t>(c.b)].apply_inverse(c.point), c.impulse_world(), false});
+}
 
-  time_ += dt;
+StepStats World::step() {
+  StepStats stats;
+  const StepStart s0 = start_of_step();
+  detect_contacts(stats);
+  gap_biases();        // from the start-of-step normal velocities, before the free motion
+  free_velocities();
+  assemble_problem();
+  solve_contacts(stats);
+  if (!integrate(s0, stats)) return stats;
+  remember_impulses(s0);
+  time_ += params_.dt;
   ++steps_;
   return stats;
 }
 
 FrictionContactProblem World::last_problem() const {
-  // u = W r + q with q the relative velocity without impulses (free velocity plus the gap bias).
-  FrictionContactProblem p;
-  const int m = static_cast<int>(contacts_.size());
-  p.contacts = m;
-  p.W_dense = Eigen::MatrixXd::Zero(3 * m, 3 * m);
-  p.q = Eigen::VectorXd::Zero(3 * m);
-  p.mu.resize(static_cast<std::size_t>(m));
-  // Jacobian rows per contact as 3 x 6 blocks per body: u = C^T (v_b + w_b x r_b - v_a - w_a x r_a).
-  // Coupling of two contacts through a shared body: (1/m) I - [r_c]x I^-1 [r_d]x.
-  auto compliance = [&](int body, const Vec3& r_c, const Vec3& r_d) {
-    const Body& bb = bodies_[static_cast<std::size_t>(body)];
-    const Mat3& ii = inv_inertia_world_[static_cast<std::size_t>(body)];  // the step's, as the solve used
-    return Mat3((1.0 / bb.mass) * Mat3::Identity() - skew(r_c) * ii * skew(r_d));
-  };
-  for (int i = 0; i < m; ++i) {
-    const Contact& ci = contacts_[static_cast<std::size_t>(i)];
-    p.mu[static_cast<std::size_t>(i)] = ci.mu;
-    for (int j = 0; j < m; ++j) {
-      const Contact& cj = contacts_[static_cast<std::size_t>(j)];
-      Mat3 w = Mat3::Zero();
-      // sign +1 when the shared body is b in both or a in both.
-      auto add = [&](int bi, const Vec3& ri, double si, int bj, const Vec3& rj, double sj) {
-        if (is_wall(bi) || bi != bj) return;
-        w += si * sj * compliance(bi, ri, rj);
-      };
-      add(ci.b, ci.r_b, 1.0, cj.b, cj.r_b, 1.0);
-      add(ci.b, ci.r_b, 1.0, cj.a, cj.r_a, -1.0);
-      add(ci.a, ci.r_a, -1.0, cj.b, cj.r_b, 1.0);
-      add(ci.a, ci.r_a, -1.0, cj.a, cj.r_a, -1.0);
-      if (ci.a == kTopPlate && cj.a == kTopPlate) w += Vec3::UnitZ() * Vec3::UnitZ().transpose() * top_inverse_mass();
-      p.W_dense.block<3, 3>(3 * i, 3 * j) = ci.frame.transpose() * w * cj.frame;
-    }
-  }
-  // q = u(end) - W r, from the final velocities and impulses.
-  Eigen::VectorXd r(3 * m);
-  for (int i = 0; i < m; ++i) {
-    const Contact& c = contacts_[static_cast<std::size_t>(i)];
-    r.segment<3>(3 * i) = c.impulse;
-  }
-  Eigen::VectorXd u(3 * m);
-  for (int i = 0; i < m; ++i) {
-    const Contact& c = contacts_[static_cast<std::size_t>(i)];
-    // The bodies' velocities are the end-of-step ones; the stored lever arms are the step's.
-    Vec3 ul = relative_velocity_local(c);
-    ul.x() += c.bias;
-    u.segment<3>(3 * i) = ul;
-  }
-  p.q = u - p.W_dense * r;
-  p.W_blocks = to_block_sparse(p.W_dense);
+  // The body form as solved (the points that entered the solve, solve_contacts), with its block-sparse W
+  // (for FCLIB files and for solvers that need W).
+  FrictionContactProblem p = problem_;
+  p.W_blocks = to_block_sparse(p.body_form, p.contacts);
   return p;
 }
 

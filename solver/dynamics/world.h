@@ -1,27 +1,32 @@
 // The NSCD world: rigid polyhedral grains in a cylindrical container between two plates, advanced by
-// the Moreau-Jean theta-method at the velocity level, with contact impulses from a nonlinear
-// Gauss-Seidel over all contact points, each solved exactly (Signorini + Coulomb, no penalty, no
-// regularisation, no restitution).
+// the Moreau-Jean theta-method at the velocity level, with contact impulses from the friction-contact
+// problem of all contact points (Signorini + Coulomb, exact: no penalty, no regularisation, no
+// restitution), solved by solve_friction_contact (friction_solver.h), the same code that `crushbench
+// fclib-solve` and the FCLIB benchmarks run.
 //
-// One step (t -> t + dt):
-//  1. free velocities: v_free = v + dt g, omega_free = omega - dt I^-1 (omega x I omega) (explicit gyroscopic);
-//     the force-controlled top plate: v_free = v + dt (g - F(t_theta) / m_plate).
-//  2. contacts at the start-of-step configuration: broad phase on margin-inflated boxes, the common
-//     plane for grain pairs, plane and cylinder contacts for the walls. Every contact point within the
-//     margin enters the problem, with its gap g.
-//  3. Signorini on the end-of-step gap: with the theta position update, the predicted gap is
+// One step (t -> t + dt), each stage a function of World:
+//  1. detect_contacts: contacts at the start-of-step configuration: broad phase on margin-inflated boxes,
+//     the common plane for grain pairs, plane and cylinder contacts for the walls. Every contact point
+//     within the margin enters the problem, with its gap g.
+//  2. gap_biases: Signorini on the end-of-step gap. With the theta position update, the predicted gap is
 //     g + dt ((1 - theta) u_n^k + theta u_n^{k+1}); requiring it non-negative where it would close gives,
 //     per point, the velocity-level condition  u_n^{k+1} + e >= 0  _|_  r_n >= 0  with
 //     e = max(g + dt (1 - theta) u_n^k, 0) / (theta dt). A point whose gap does not close this step
 //     thus carries no impulse: "a contact enters the problem where its predicted gap closes". Existing
 //     overlap (e = 0 for g < 0) is held, not pushed out (no energy from penetration), unless
 //     overlap_recovery > 0 asks for a fraction of it back per step.
-//  4. Gauss-Seidel sweeps: per point, b = u(current velocities) + e e_N - W_cc r_c, r_c = exact local
-//     solution (solver/dynamics/local_coulomb.h), body velocities updated by the change. Stops when the
-//     relative impulse change of a sweep, sum |dr| / sum |r|, is below gs_tolerance (the stated global
-//     criterion), or at gs_max_iterations with status kNotConverged (never silently).
-//  5. positions: x += dt ((1 - theta) v^k + theta v^{k+1}); orientations by the exact exponential map of
-//     the same mix of angular velocities.
+//  3. free_velocities: v_free = v + dt g, omega_free = omega - dt I^-1 (omega x I omega) (explicit
+//     gyroscopic); the force-controlled top plate: v_free = v + dt (g - F(t_theta) / m_plate); the servo
+//     plate its implicit spring-damper update.
+//  4. assemble_problem: the body form of the problem (friction_contact.h): per grain its 6x6 inverse
+//     mass, per point its frame C and lever arms, J = C^T [I, -[r]x] (with the sign of its side), q the
+//     free relative velocity plus e e_N; a plate that moves under the impulses is one more body.
+//  5. solve_contacts: solve_friction_contact with the world's method (Gauss-Seidel, or Gauss-Seidel then
+//     proximal Newton), warm-started from the last step's impulses; stops at gs_tolerance on Siconos'
+//     error measure, or at a cap, with the solver's status recorded in StepStats (never silently). The
+//     impulses are applied to the bodies.
+//  6. integrate: positions x += dt ((1 - theta) v^k + theta v^{k+1}); orientations by the exact exponential
+//     map of the same mix of angular velocities.
 #pragma once
 
 #include <cstdint>
@@ -36,6 +41,7 @@
 #include "solver/contact/wall_contact.h"
 #include "solver/dynamics/body.h"
 #include "solver/dynamics/friction_contact.h"
+#include "solver/dynamics/friction_solver.h"
 #include "solver/dynamics/local_coulomb.h"
 
 namespace crush {
@@ -88,29 +94,42 @@ struct WorldParams {
   // diameter (it then carries impulse only if its predicted gap closes). Unit: fraction of d.
   double contact_margin = 0.05;
   double overlap_recovery = 0.0;         // fraction of an existing overlap removed per step (0 = hold)
-  double gs_tolerance = 1e-8;            // friction-contact residual relative to the impulses (see step())
-  int gs_max_iterations = 2000;
+  double gs_tolerance = 1e-8;            // the contact solve's tolerance on fc3d_error (friction_contact.h)
+  int gs_max_iterations = 2000;          // Gauss-Seidel sweep cap (the method's, or the warm-up's)
   // Over-relaxation of each local update, r <- P_K(r_old + omega (r_exact - r_old)); 1 = plain Gauss-Seidel.
   double gs_relaxation = 1.0;
   bool brute_force_pairs = false;        // all pairs instead of a broad phase (for a handful of bodies)
   bool warm_start = true;                // impulses of persistent contacts from the last step
   int threads = 1;                       // OpenMP threads for contact detection (results identical)
   CommonPlaneOptions narrow_phase{};
+  // The contact solve (solver/dynamics/friction_solver.h): method, sweep order, and the Newton method's
+  // warm-up and cap.
+  FrictionMethod solver_method = FrictionMethod::kGaussSeidel;
+  SweepOrder gs_order = SweepOrder::kSymmetric;
+  double newton_warmup_tolerance = 1e-4;
+  int newton_warmup_sweeps = 50;
+  int newton_max_iterations = 200;
 };
 
 enum class StepStatus : std::uint8_t {
   kOk = 0,
-  kNotConverged,     // Gauss-Seidel hit gs_max_iterations; the step was still taken
+  kNotConverged,     // the contact solve stopped before its tolerance (solver_status says why); step taken
   kNonFiniteState,   // NaN/inf in a velocity or position: the step was not taken
   kContactFailed,    // the narrow phase returned a failure status for some pair (counted in stats)
+  kSolverFailed,     // the contact problem was rejected (invalid input): no impulses this step
 };
 const char* to_string(StepStatus s);
 
 struct StepStats {
   StepStatus status = StepStatus::kOk;
+  FrictionSolveStatus solver_status = FrictionSolveStatus::kConverged;
   int iterations = 0;          // Gauss-Seidel sweeps
-  double residual = 0.0;       // relative impulse change of the last sweep
-  int contacts = 0;            // contact points in the problem
+  int newton_iterations = 0;   // Newton iterations (linear solves) of FrictionMethod::kProxNewton
+  int line_search_failures = 0;
+  double residual = 0.0;       // fc3d_error of the returned impulses (friction_contact.h)
+  int contacts = 0;            // contact points within the margin
+  int solved_contacts = 0;     // of those, the points that entered the solve (see World::solve_contacts)
+  int solve_rounds = 0;        // solves of the step (a point that had to join makes one more)
   int active_contacts = 0;     // points with a non-zero normal impulse
   int candidate_pairs = 0;     // broad-phase pairs
   int contact_failures = 0;    // narrow-phase failures (pairs skipped)
@@ -129,8 +148,6 @@ struct Contact {
   Vec3 impulse = Vec3::Zero(); // local [N, T1, T2], on b (a receives the opposite)
   Vec3 r_a = Vec3::Zero(), r_b = Vec3::Zero();  // lever arms from the centroids (zero for walls)
   double bias = 0.0;           // e of the Signorini condition
-  LocalCoulombBlock block;
-  double sigma_hint = 0.0;     // the slide root of this point's last local solve (0: none yet this step)
   Vec3 impulse_world() const { return frame * impulse; }
   Vec3 normal() const { return frame.col(0); }
 };
@@ -175,8 +192,8 @@ class World {
   // The load on the top plate at time t (kForce mode), downward.
   double top_load(double t) const { return walls_.top_force_offset + walls_.top_force_rate * t; }
 
-  // The friction-contact problem of the last step in the local form u = W r + q (for export to FCLIB
-  // and for cross-checks against Siconos). W is assembled from the contacts' body couplings.
+  // The friction-contact problem of the last step as it was solved (body form, q, mu), with its W also
+  // block-sparse (for export to FCLIB and for cross-checks against Siconos).
   FrictionContactProblem last_problem() const;
 
   // Whole state for checkpoints: time, steps, plate, bodies (ids, poses, velocities), next id.
@@ -211,7 +228,22 @@ class World {
   void restore_warm_start(const WarmStartState& w);
 
  private:
-  void detect_contacts(StepStats& stats);
+  // The stages of step(), in order.
+  struct StepStart {
+    std::vector<Vec3> v, w;
+    std::vector<Pose> pose;
+    double top_v = 0.0;
+  };
+  StepStart start_of_step() const;
+  void detect_contacts(StepStats& stats);      // contacts at the start-of-step configuration
+  void gap_biases();                           // Signorini's e per point, from the start-of-step velocities
+  void free_velocities();                      // gravity, gyroscopic term, the plate's load or servo
+  void assemble_problem();                     // full_: body form, q from the free velocities, mu
+  void warm_start_impulses(Eigen::VectorXd& r0);
+  void solve_contacts(StepStats& stats);       // solve_friction_contact, impulses applied to the bodies
+  bool integrate(const StepStart& s0, StepStats& stats);   // positions; false on a non-finite state
+  void remember_impulses(const StepStart& s0);
+  bool servo() const { return walls_.top_mode == TopPlateMode::kDisplacement && walls_.top_stiffness > 0.0; }
   void drop_contacts_of(int index);
   void apply_impulse(const Contact& c, const Vec3& delta_local);
   Vec3 relative_velocity_local(const Contact& c) const;
@@ -238,8 +270,10 @@ class World {
   };
   std::map<std::pair<std::int64_t, std::int64_t>, std::vector<Remembered>> remembered_;
   double remembered_dt_ = 0.0;   // dt of the step that filled remembered_
-  // Scratch: per body velocities during the Gauss-Seidel, world inverse inertia.
+  // The step's world inverse inertia per body, and its friction-contact problem.
   std::vector<Mat3> inv_inertia_world_;
+  FrictionContactProblem full_;      // every contact point of the step
+  FrictionContactProblem problem_;   // the points that entered the solve (solve_contacts)
 };
 
 }  // namespace crush

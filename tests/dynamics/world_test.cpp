@@ -126,3 +126,75 @@ TEST(WorldBodyEdits, NextStepAfterEditsFindsTheContactsAgain) {
 
 }  // namespace
 }  // namespace crush
+
+namespace crush {
+namespace {
+
+// The end-of-step normal velocity of a contact point (with its gap bias): u_N = n . (v_b + w_b x r_b -
+// v_a - w_a x r_a) + e, from the bodies' velocities after the step.
+double normal_velocity(const World& w, const Contact& c) {
+  const Body& b = w.bodies()[static_cast<std::size_t>(c.b)];
+  Vec3 v = b.velocity + b.angular_velocity.cross(c.r_b);
+  if (!is_wall(c.a)) {
+    const Body& a = w.bodies()[static_cast<std::size_t>(c.a)];
+    v -= a.velocity + a.angular_velocity.cross(c.r_a);
+  } else if (c.a == kTopPlate) {
+    v -= Vec3(0, 0, w.top_velocity());
+  }
+  return c.normal().dot(v) + c.bias;
+}
+
+// 30 random grains poured into a cylinder: after every step, each contact point within the margin obeys
+// Signorini on the end-of-step velocities, including the points that did not enter the solve (no impulse,
+// u_N >= 0, to rounding: 1e-12 of the step's largest |u|), and the solved problem meets the tolerance (1e-8 on
+// the Siconos measure; the points that carry impulse then have |u_N| within 1e-6 of that scale), for both
+// methods.
+TEST(WorldSolve, EveryPointObeysSignoriniAfterTheStep) {
+  for (FrictionMethod method : friction_methods()) {
+    SCOPED_TRACE(to_string(method));
+    Scene s;
+    s.grain.vertices = 12;
+    s.grain.size_m = 0.01;
+    s.grain.count = 30;
+    s.grain.placement = Placement::kRandom;
+    s.container.cylinder_radius_m = 0.035;
+    s.deposition.enabled = false;
+    s.time.dt = 5e-4;
+    s.solver.friction = 0.4;
+    s.solver.gs_tolerance = 1e-8;
+    s.solver.gs_max_iterations = 200000;
+    auto sim = test::build_or_fail(s);
+    ASSERT_TRUE(sim);
+    sim->mutable_world().mutable_params().solver_method = method;
+    sim->mutable_world().mutable_params().newton_max_iterations = 5000;
+    int excluded_seen = 0, rounds_over_one = 0;
+    for (int step = 0; step < 250; ++step) {
+      const SimulationStepInfo info = sim->step();
+      const StepStats& st = info.stats;
+      ASSERT_EQ(st.solver_status, FrictionSolveStatus::kConverged)
+          << "step " << step << " " << to_string(st.solver_status) << " error " << st.residual << " sweeps " << st.iterations;
+      EXPECT_LE(st.residual, 1e-8);
+      EXPECT_LE(st.solved_contacts, st.contacts);
+      excluded_seen += st.contacts - st.solved_contacts;
+      rounds_over_one += st.solve_rounds > 1 ? 1 : 0;
+      const World& w = sim->world();
+      double scale = 0.0;
+      for (const Contact& c : w.contacts()) scale = std::max(scale, std::abs(normal_velocity(w, c)) + std::abs(c.bias));
+      for (const Contact& c : w.contacts()) {
+        const double un = normal_velocity(w, c);
+        if (c.impulse.squaredNorm() == 0.0) {
+          EXPECT_GE(un, -1e-12 * scale) << "step " << step;
+        }
+        if (c.impulse.x() > 0.0 && c.bias == 0.0) {
+          EXPECT_LE(std::abs(un), 1e-6 * scale) << "step " << step;
+        }
+      }
+    }
+    // The pour exercises the selection: points left out of the solve, and steps where one had to join.
+    EXPECT_GT(excluded_seen, 100);
+    EXPECT_GT(rounds_over_one, 0);
+  }
+}
+
+}  // namespace
+}  // namespace crush

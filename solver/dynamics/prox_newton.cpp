@@ -1,0 +1,719 @@
+#include "solver/dynamics/prox_newton.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <vector>
+
+#include <Eigen/LU>
+#include <Eigen/SparseCholesky>
+#include <Eigen/SparseCore>
+#include <Eigen/SparseLU>
+
+#include "solver/dynamics/alart_curnier.h"
+#include "solver/dynamics/delassus_operator.h"
+#include "solver/dynamics/local_coulomb.h"
+
+namespace crush {
+namespace {
+
+using SparseMat = Eigen::SparseMatrix<double>;
+using SparseLUSolver = Eigen::SparseLU<SparseMat, Eigen::COLAMDOrdering<int>>;
+
+// A compressed column-major matrix of b x b blocks on a fixed block pattern, whose values are written in
+// place: column block j holds the row blocks rows[j] (sorted), so entry (a, c) of block (i, j) lives at
+// base[j] + c * b * |rows[j]| + b * pos(i in rows[j]) + a.
+class BlockPattern {
+ public:
+  void build(int block_cols, int b, std::vector<std::vector<int>> rows) {
+    b_ = b;
+    rows_ = std::move(rows);
+    base_.assign(static_cast<std::size_t>(block_cols) + 1, 0);
+    for (int j = 0; j < block_cols; ++j)
+      base_[static_cast<std::size_t>(j) + 1] = base_[static_cast<std::size_t>(j)] + b * b * static_cast<int>(rows_[static_cast<std::size_t>(j)].size());
+    const int n = b * block_cols;
+    matrix_.resize(n, n);
+    std::vector<Eigen::Triplet<double>> t;
+    t.reserve(static_cast<std::size_t>(base_.back()));
+    for (int j = 0; j < block_cols; ++j)
+      for (int i : rows_[static_cast<std::size_t>(j)])
+        for (int c = 0; c < b; ++c)
+          for (int a = 0; a < b; ++a) t.emplace_back(b * i + a, b * j + c, 0.0);
+    matrix_.setFromTriplets(t.begin(), t.end());
+    matrix_.makeCompressed();
+  }
+  // Offset of block (i, j) (i must be in rows[j]).
+  int offset(int i, int j) const {
+    const auto& r = rows_[static_cast<std::size_t>(j)];
+    const int pos = static_cast<int>(std::lower_bound(r.begin(), r.end(), i) - r.begin());
+    return base_[static_cast<std::size_t>(j)] + b_ * pos;
+  }
+  int column_stride(int j) const { return b_ * static_cast<int>(rows_[static_cast<std::size_t>(j)].size()); }
+  template <class Block>
+  void add(int offset, int stride, const Block& x) {
+    double* v = matrix_.valuePtr() + offset;
+    for (int c = 0; c < b_; ++c)
+      for (int a = 0; a < b_; ++a) v[c * stride + a] += x(a, c);
+  }
+  void zero() { std::fill(matrix_.valuePtr(), matrix_.valuePtr() + matrix_.nonZeros(), 0.0); }
+  SparseMat& matrix() { return matrix_; }
+
+ private:
+  int b_ = 1;
+  std::vector<std::vector<int>> rows_;
+  std::vector<int> base_;
+  SparseMat matrix_;
+};
+
+// C = A + B alpha, inverted per contact (3x3); nonsingular for alpha > 0 (prox_newton.h).
+bool invert_c(const AlartCurnierValue& v, double alpha, Mat3& c_inv) {
+  const Mat3 c = v.A + alpha * v.B;
+  bool ok = false;
+  double det = 0.0;
+  c.computeInverseAndDetWithCheck(c_inv, det, ok, 0.0);
+  return ok && c_inv.allFinite();
+}
+
+// ------------------------------------------------------------------ body form: a 6n x 6n system
+class BodySystem {
+ public:
+  explicit BodySystem(const detail::BodyOperator& op) : op_(op) {
+    const int nb = op.bodies();
+    std::vector<std::vector<int>> rows(static_cast<std::size_t>(nb));
+    for (int k = 0; k < nb; ++k) rows[static_cast<std::size_t>(k)].push_back(k);
+    for (int c = 0; c < op.contacts(); ++c) {
+      const auto& l = op.link(c);
+      if (l.b1 >= 0) {
+        rows[static_cast<std::size_t>(l.b0)].push_back(l.b1);
+        rows[static_cast<std::size_t>(l.b1)].push_back(l.b0);
+      }
+    }
+    for (auto& r : rows) {
+      std::sort(r.begin(), r.end());
+      r.erase(std::unique(r.begin(), r.end()), r.end());
+    }
+    pattern_.build(nb, 6, std::move(rows));
+    offsets_.resize(static_cast<std::size_t>(op.contacts()));
+    for (int c = 0; c < op.contacts(); ++c) {
+      const auto& l = op.link(c);
+      auto& o = offsets_[static_cast<std::size_t>(c)];
+      o[0] = pattern_.offset(l.b0, l.b0);
+      if (l.b1 >= 0) {
+        o[1] = pattern_.offset(l.b1, l.b0);
+        o[2] = pattern_.offset(l.b0, l.b1);
+        o[3] = pattern_.offset(l.b1, l.b1);
+      }
+    }
+    mass_offset_.resize(static_cast<std::size_t>(nb));
+    for (int k = 0; k < nb; ++k) mass_offset_[static_cast<std::size_t>(k)] = pattern_.offset(k, k);
+    c_inv_.resize(static_cast<std::size_t>(op.contacts()));
+    b_.resize(static_cast<std::size_t>(op.contacts()));
+  }
+
+  bool factorize(const std::vector<AlartCurnierValue>& ac, const std::vector<double>& alpha) {
+    pattern_.zero();
+    for (int k = 0; k < op_.bodies(); ++k) pattern_.add(mass_offset_[static_cast<std::size_t>(k)], pattern_.column_stride(k), op_.mass(k));
+    for (int c = 0; c < op_.contacts(); ++c) {
+      const auto& v = ac[static_cast<std::size_t>(c)];
+      Mat3& ci = c_inv_[static_cast<std::size_t>(c)];
+      if (!invert_c(v, alpha[static_cast<std::size_t>(c)], ci)) return false;
+      b_[static_cast<std::size_t>(c)] = v.B;
+      if (v.regime == AlartCurnierCase::kSeparated) continue;   // B = 0: no coupling
+      const Mat3 g = ci * v.B;
+      const auto& l = op_.link(c);
+      const auto& o = offsets_[static_cast<std::size_t>(c)];
+      const Mat63 jg0 = l.J0.transpose() * g;
+      pattern_.add(o[0], pattern_.column_stride(l.b0), (jg0 * l.J0).eval());
+      if (l.b1 >= 0) {
+        const Mat63 jg1 = l.J1.transpose() * g;
+        pattern_.add(o[1], pattern_.column_stride(l.b0), (jg1 * l.J0).eval());
+        pattern_.add(o[2], pattern_.column_stride(l.b1), (jg0 * l.J1).eval());
+        pattern_.add(o[3], pattern_.column_stride(l.b1), (jg1 * l.J1).eval());
+      }
+    }
+    if (!analyzed_) {
+      lu_.analyzePattern(pattern_.matrix());
+      analyzed_ = true;
+    }
+    lu_.factorize(pattern_.matrix());
+    return lu_.info() == Eigen::Success;
+  }
+
+  bool solve(const Eigen::VectorXd& F, Eigen::VectorXd& dr, Eigen::VectorXd& du) {
+    const int nb = op_.bodies(), m = op_.contacts();
+    Eigen::VectorXd rhs = Eigen::VectorXd::Zero(6 * static_cast<Eigen::Index>(nb));
+    for (int c = 0; c < m; ++c) {
+      const auto& l = op_.link(c);
+      const Vec3 y = c_inv_[static_cast<std::size_t>(c)] * F.segment<3>(3 * c);
+      rhs.segment<6>(6 * l.b0).noalias() -= l.J0.transpose() * y;
+      if (l.b1 >= 0) rhs.segment<6>(6 * l.b1).noalias() -= l.J1.transpose() * y;
+    }
+    const Eigen::VectorXd dv = lu_.solve(rhs);
+    if (lu_.info() != Eigen::Success || !dv.allFinite()) return false;
+    dr.resize(3 * static_cast<Eigen::Index>(m));
+    du.resize(3 * static_cast<Eigen::Index>(m));
+    for (int c = 0; c < m; ++c) {
+      const auto& l = op_.link(c);
+      Vec3 duc = l.J0 * dv.segment<6>(6 * l.b0);
+      if (l.b1 >= 0) duc.noalias() += l.J1 * dv.segment<6>(6 * l.b1);
+      du.segment<3>(3 * c) = duc;
+      dr.segment<3>(3 * c) = c_inv_[static_cast<std::size_t>(c)] * (-F.segment<3>(3 * c) - b_[static_cast<std::size_t>(c)] * duc);
+    }
+    return dr.allFinite();
+  }
+
+ private:
+  const detail::BodyOperator& op_;
+  BlockPattern pattern_;
+  std::vector<std::array<int, 4>> offsets_;
+  std::vector<int> mass_offset_;
+  std::vector<Mat3> c_inv_, b_;
+  SparseLUSolver lu_;
+  bool analyzed_ = false;
+};
+
+// ------------------------------------------------------------------ local form: a 3m x 3m system
+class LocalSystem {
+ public:
+  explicit LocalSystem(const detail::LocalOperator& op) : op_(op) {
+    const BlockSparseMatrix3& B = op.rows();
+    const int m = B.block_rows;
+    std::vector<std::vector<int>> rows(static_cast<std::size_t>(m));
+    for (int i = 0; i < m; ++i)
+      for (int k = B.row_start[static_cast<std::size_t>(i)]; k < B.row_start[static_cast<std::size_t>(i) + 1]; ++k)
+        rows[static_cast<std::size_t>(B.col[static_cast<std::size_t>(k)])].push_back(i);
+    for (auto& r : rows) {
+      std::sort(r.begin(), r.end());
+      r.erase(std::unique(r.begin(), r.end()), r.end());
+    }
+    pattern_.build(m, 3, std::move(rows));
+    offsets_.resize(B.blocks.size());
+    for (int i = 0; i < m; ++i)
+      for (int k = B.row_start[static_cast<std::size_t>(i)]; k < B.row_start[static_cast<std::size_t>(i) + 1]; ++k)
+        offsets_[static_cast<std::size_t>(k)] = pattern_.offset(i, B.col[static_cast<std::size_t>(k)]);
+  }
+
+  bool factorize(const std::vector<AlartCurnierValue>& ac, const std::vector<double>& alpha) {
+    const BlockSparseMatrix3& B = op_.rows();
+    pattern_.zero();
+    for (int i = 0; i < B.block_rows; ++i) {
+      const auto& v = ac[static_cast<std::size_t>(i)];
+      for (int k = B.row_start[static_cast<std::size_t>(i)]; k < B.row_start[static_cast<std::size_t>(i) + 1]; ++k) {
+        const int j = B.col[static_cast<std::size_t>(k)];
+        Mat3 x = v.B * B.blocks[static_cast<std::size_t>(k)];
+        if (j == i) x += v.A + alpha[static_cast<std::size_t>(i)] * v.B;
+        pattern_.add(offsets_[static_cast<std::size_t>(k)], pattern_.column_stride(j), x);
+      }
+    }
+    if (!analyzed_) {
+      lu_.analyzePattern(pattern_.matrix());
+      analyzed_ = true;
+    }
+    lu_.factorize(pattern_.matrix());
+    return lu_.info() == Eigen::Success;
+  }
+
+  bool solve(const Eigen::VectorXd& F, Eigen::VectorXd& dr, Eigen::VectorXd& du) {
+    dr = lu_.solve(-F);
+    if (lu_.info() != Eigen::Success || !dr.allFinite()) return false;
+    op_.product(dr, du);
+    return true;
+  }
+
+ private:
+  const detail::LocalOperator& op_;
+  BlockPattern pattern_;
+  std::vector<int> offsets_;
+  SparseLUSolver lu_;
+  bool analyzed_ = false;
+};
+
+FrictionSolveStatus from_gs(GaussSeidelStatus s) {
+  switch (s) {
+    case GaussSeidelStatus::kConverged: return FrictionSolveStatus::kConverged;
+    case GaussSeidelStatus::kMaxSweeps: return FrictionSolveStatus::kMaxSweeps;
+    case GaussSeidelStatus::kInvalidInput: return FrictionSolveStatus::kInvalidInput;
+    case GaussSeidelStatus::kNumericalFailure: return FrictionSolveStatus::kNumericalFailure;
+  }
+  return FrictionSolveStatus::kNumericalFailure;
+}
+
+// |F|^2 at (r, u + Lambda (r - rk)), and F itself.
+double merit(const Eigen::VectorXd& r, const Eigen::VectorXd& u, const Eigen::VectorXd& rk,
+             const std::vector<double>& alpha, const std::vector<double>& rho, const std::vector<double>& mu,
+             Eigen::VectorXd& F) {
+  const int m = static_cast<int>(mu.size());
+  F.resize(3 * static_cast<Eigen::Index>(m));
+  double sum = 0.0;
+  for (int c = 0; c < m; ++c) {
+    const Vec3 rc = r.segment<3>(3 * c);
+    const Vec3 uc = u.segment<3>(3 * c) + alpha[static_cast<std::size_t>(c)] * (rc - rk.segment<3>(3 * c));
+    const Vec3 f = alart_curnier_phi(rc, uc, mu[static_cast<std::size_t>(c)], rho[static_cast<std::size_t>(c)],
+                                     rho[static_cast<std::size_t>(c)]);
+    F.segment<3>(3 * c) = f;
+    sum += f.squaredNorm();
+  }
+  return sum;
+}
+
+// The state shared by the phases of one solve: the best iterate seen (the errors of the iterates are not
+// monotone, so an answer at a cap is the best one), and the exact error of the current r.
+template <class Op>
+struct Solve {
+  const FrictionContactProblem& p;
+  const FrictionSolverOptions& opt;
+  Op& op;
+  Eigen::VectorXd& r;
+  Eigen::VectorXd& u;
+  FrictionSolverResult& res;
+  double best_error = std::numeric_limits<double>::infinity();
+  Eigen::VectorXd best_r;
+
+  Solve(const FrictionContactProblem& problem, const FrictionSolverOptions& options, Op& o, Eigen::VectorXd& rr,
+        Eigen::VectorXd& uu, FrictionSolverResult& result)
+      : p(problem), opt(options), op(o), r(rr), u(uu), res(result) {}
+
+  // r changed: recompute u = W r + q and the error, remember the best. False when the error is not finite.
+  bool evaluate() {
+    op.begin(p.q, r, u);
+    res.error = fc3d_error_given_velocity(p, r, u);
+    if (!std::isfinite(res.error)) return false;
+    if (res.error < best_error) {
+      best_error = res.error;
+      best_r = r;
+    }
+    return true;
+  }
+  bool converged() const { return res.error <= opt.tolerance; }
+  bool budget_left() const { return res.newton_iterations < opt.max_newton_iterations; }
+  // Ends the solve with `status`, returning the best iterate.
+  FrictionSolverResult finish(FrictionSolveStatus status) {
+    res.status = status;
+    if (best_error < res.error) {
+      r = best_r;
+      op.begin(p.q, r, u);
+      res.error = fc3d_error_given_velocity(p, r, u);
+    }
+    return res;
+  }
+};
+
+// The shared warm-up: Gauss-Seidel sweeps to opt.warmup_tolerance or opt.warmup_sweeps. False when the
+// result is final (converged, or a failure: res.status says which).
+template <class Op>
+bool warm_up(Solve<Op>& S) {
+  const FrictionContactProblem& p = S.p;
+  const int m = p.contacts;
+  const Eigen::Index n = 3 * static_cast<Eigen::Index>(m);
+  std::vector<LocalCoulombBlock> local;
+  const int bad = detail::prepare_blocks(S.op, p.mu, local);
+  if (bad >= 0) {
+    S.res.status = FrictionSolveStatus::kInvalidInput;
+    S.res.bad_block = bad;
+    return false;
+  }
+  if (!S.opt.warm_start || S.r.size() != n || !S.r.allFinite()) S.r = Eigen::VectorXd::Zero(n);
+  std::vector<double> sigma_hint(static_cast<std::size_t>(m), 0.0);
+  GaussSeidelOptions gs;
+  gs.tolerance = std::max(S.opt.tolerance, S.opt.warmup_tolerance);
+  gs.max_sweeps = S.opt.warmup_sweeps;
+  gs.relaxation = S.opt.relaxation;
+  gs.order = S.opt.order;
+  const GaussSeidelResult warm = detail::gauss_seidel(p, gs, S.op, local, sigma_hint, S.r, S.u);
+  S.res.sweeps = warm.sweeps;
+  S.res.local_not_converged = warm.local_not_converged;
+  if (warm.status == GaussSeidelStatus::kNumericalFailure || warm.status == GaussSeidelStatus::kInvalidInput) {
+    S.res.status = from_gs(warm.status);
+    S.res.error = warm.error;
+    return false;
+  }
+  if (!S.evaluate()) {
+    S.res.status = FrictionSolveStatus::kNumericalFailure;
+    return false;
+  }
+  if (S.converged()) {
+    S.res.status = FrictionSolveStatus::kConverged;
+    return false;
+  }
+  return true;
+}
+
+// ------------------------------------------------------------------ Alart-Curnier proximal steps
+// Returns when converged (true), or on a stop: the Newton cap, a failed factorisation (res.status set), or
+// after `stall_budget` stalls (< 0: none; at alpha = kAlphaMax the solve is stalled for good).
+enum class PhaseEnd : std::uint8_t { kConverged, kBudget, kStalled, kFailed };
+
+template <class Op, class System>
+PhaseEnd alart_curnier_phase(Solve<Op>& S, int stall_budget) {
+  namespace pt = prox_newton_tol;
+  const FrictionContactProblem& p = S.p;
+  FrictionSolverResult& res = S.res;
+  Eigen::VectorXd& r = S.r;
+  Eigen::VectorXd& u = S.u;
+  const int m = p.contacts;
+  std::vector<double> rho(static_cast<std::size_t>(m)), w(static_cast<std::size_t>(m)), alpha(static_cast<std::size_t>(m));
+  for (int c = 0; c < m; ++c) {
+    w[static_cast<std::size_t>(c)] = S.op.diagonal(c)(0, 0);
+    rho[static_cast<std::size_t>(c)] = 1.0 / w[static_cast<std::size_t>(c)];
+  }
+  System sys(S.op);
+  std::vector<AlartCurnierValue> ac(static_cast<std::size_t>(m));
+  Eigen::VectorXd rk, F, Ft, dr, du, rt, ut;
+  double a = std::clamp(pt::kSigma * res.error, pt::kAlphaMin, pt::kAlphaMax);
+  int stalls = 0;
+  while (S.budget_left()) {
+    ++res.prox_iterations;
+    rk = r;
+    for (int c = 0; c < m; ++c) alpha[static_cast<std::size_t>(c)] = a * w[static_cast<std::size_t>(c)];
+    double theta = merit(r, u, rk, alpha, rho, p.mu, F);
+    const double theta0 = theta;
+    bool stalled = false;
+    int inner_steps = 0;
+    int slow = 0;
+    for (int inner = 0; inner < pt::kMaxInner && S.budget_left(); ++inner) {
+      if (theta <= pt::kInnerReduction * pt::kInnerReduction * theta0 || theta == 0.0) break;
+      for (int c = 0; c < m; ++c) {
+        const Vec3 rc = r.segment<3>(3 * c);
+        const Vec3 uc = u.segment<3>(3 * c) + alpha[static_cast<std::size_t>(c)] * (rc - rk.segment<3>(3 * c));
+        ac[static_cast<std::size_t>(c)] = alart_curnier(rc, uc, p.mu[static_cast<std::size_t>(c)],
+                                                        rho[static_cast<std::size_t>(c)], rho[static_cast<std::size_t>(c)]);
+      }
+      ++res.newton_iterations;
+      ++inner_steps;
+      ++res.factorisations;
+      if (!sys.factorize(ac, alpha) || !sys.solve(F, dr, du)) {
+        ++res.factorisation_failures;
+        res.status = FrictionSolveStatus::kFactorisationFailed;
+        return PhaseEnd::kFailed;
+      }
+      // Armijo backtracking on |F|^2 / 2 (the Newton direction has directional derivative -|F|^2).
+      double t = 1.0;
+      bool accepted = false;
+      const double theta_before = theta;
+      for (int h = 0; h <= pt::kMaxHalvings; ++h, t *= 0.5) {
+        rt = r + t * dr;
+        ut = u + t * du;
+        const double th = merit(rt, ut, rk, alpha, rho, p.mu, Ft);
+        if (std::isfinite(th) && th <= (1.0 - 2.0 * pt::kArmijo * t) * theta) {
+          r.swap(rt);
+          u.swap(ut);
+          F.swap(Ft);
+          theta = th;
+          accepted = true;
+          break;
+        }
+      }
+      if (!accepted) {
+        stalled = true;
+        break;
+      }
+      // Slow progress (the semismooth Newton wandering between active sets): stop, regularise more.
+      slow = theta > pt::kSlowReduction * theta_before ? slow + 1 : 0;
+      if (slow >= pt::kSlowSteps) {
+        stalled = true;
+        break;
+      }
+    }
+    // The iterate may lie outside the cones by the solve's error: project it, then the exact error decides.
+    for (int c = 0; c < m; ++c) r.segment<3>(3 * c) = project_on_coulomb_cone(r.segment<3>(3 * c), p.mu[static_cast<std::size_t>(c)]);
+    if (!S.evaluate()) {
+      res.status = FrictionSolveStatus::kNumericalFailure;
+      return PhaseEnd::kFailed;
+    }
+    if (S.opt.trace) S.opt.trace->push_back({res.prox_iterations, a, res.newton_iterations, res.error, stalled});
+    if (S.converged()) return PhaseEnd::kConverged;
+    if (stalled) {
+      ++res.line_search_failures;
+      ++stalls;
+      if (a >= pt::kAlphaMax) {
+        res.status = FrictionSolveStatus::kLineSearchStalled;
+        return PhaseEnd::kStalled;
+      }
+      if (stall_budget >= 0 && stalls > stall_budget) return PhaseEnd::kStalled;
+      a = std::min(pt::kAlphaMax, 10.0 * a);
+    } else if (inner_steps <= pt::kEasyInner) {
+      // The regularised problem was easy: regularise less (faster proximal contraction).
+      a = std::max(pt::kAlphaMin, pt::kAlphaShrink * a);
+    }
+  }
+  return PhaseEnd::kBudget;
+}
+
+// ------------------------------------------------------------------ body form: augmented Lagrangian in v
+// For the body form the proximal step is taken as the method of multipliers on the primal problem in the
+// body velocity changes dv (prox_newton.h): with s_c = mu_c |u_T,c| (De Saxce's term) held fixed, the step
+// minimises the convex, once differentiable augmented Lagrangian
+//   L(dv) = dv^T M dv / 2 + sum_c ( |P_K(lambda_c - rho_c y_c)|^2 - |lambda_c|^2 ) / (2 rho_c),
+//   y_c = J_c dv + q_c + s_c e_N,   rho_c = 1 / alpha_c,
+// by Newton's method with the generalized Hessian M + sum_c rho_c J_c^T D_c J_c (D_c = dP_K, symmetric,
+// eigenvalues in [0, 1]: the matrix is positive definite however redundant the contacts) and an Armijo
+// line search on L itself, which always finds descent; then lambda_c <- P_K(lambda_c - rho_c y_c) and s is
+// refreshed. At a fixed point lambda and dv solve the original problem (lambda = r).
+class PrimalSystem {
+ public:
+  explicit PrimalSystem(const detail::BodyOperator& op) : op_(op) {
+    const int nb = op.bodies();
+    std::vector<std::vector<int>> rows(static_cast<std::size_t>(nb));
+    for (int k = 0; k < nb; ++k) rows[static_cast<std::size_t>(k)].push_back(k);
+    for (int c = 0; c < op.contacts(); ++c) {
+      const auto& l = op.link(c);
+      if (l.b1 >= 0) {
+        rows[static_cast<std::size_t>(l.b0)].push_back(l.b1);
+        rows[static_cast<std::size_t>(l.b1)].push_back(l.b0);
+      }
+    }
+    for (auto& r : rows) {
+      std::sort(r.begin(), r.end());
+      r.erase(std::unique(r.begin(), r.end()), r.end());
+    }
+    pattern_.build(nb, 6, std::move(rows));
+    offsets_.resize(static_cast<std::size_t>(op.contacts()));
+    for (int c = 0; c < op.contacts(); ++c) {
+      const auto& l = op.link(c);
+      auto& o = offsets_[static_cast<std::size_t>(c)];
+      o[0] = pattern_.offset(l.b0, l.b0);
+      if (l.b1 >= 0) {
+        o[1] = pattern_.offset(l.b1, l.b0);
+        o[2] = pattern_.offset(l.b0, l.b1);
+        o[3] = pattern_.offset(l.b1, l.b1);
+      }
+    }
+    mass_offset_.resize(static_cast<std::size_t>(nb));
+    for (int k = 0; k < nb; ++k) mass_offset_[static_cast<std::size_t>(k)] = pattern_.offset(k, k);
+  }
+
+  // H = M + sum_c rho_c J_c^T D_c J_c, factorised.
+  bool factorize(const std::vector<Mat3>& D, const std::vector<double>& rho) {
+    pattern_.zero();
+    for (int k = 0; k < op_.bodies(); ++k)
+      pattern_.add(mass_offset_[static_cast<std::size_t>(k)], pattern_.column_stride(k), op_.mass(k));
+    for (int c = 0; c < op_.contacts(); ++c) {
+      const Mat3& d = D[static_cast<std::size_t>(c)];
+      if (d(0, 0) == 0.0 && d(1, 1) == 0.0 && d(2, 2) == 0.0) continue;   // polar cone: no coupling
+      const Mat3 g = rho[static_cast<std::size_t>(c)] * d;
+      const auto& l = op_.link(c);
+      const auto& o = offsets_[static_cast<std::size_t>(c)];
+      const Mat63 jg0 = l.J0.transpose() * g;
+      pattern_.add(o[0], pattern_.column_stride(l.b0), (jg0 * l.J0).eval());
+      if (l.b1 >= 0) {
+        const Mat63 jg1 = l.J1.transpose() * g;
+        pattern_.add(o[1], pattern_.column_stride(l.b0), (jg1 * l.J0).eval());
+        pattern_.add(o[2], pattern_.column_stride(l.b1), (jg0 * l.J1).eval());
+        pattern_.add(o[3], pattern_.column_stride(l.b1), (jg1 * l.J1).eval());
+      }
+    }
+    if (!analyzed_) {
+      ldlt_.analyzePattern(pattern_.matrix());
+      analyzed_ = true;
+    }
+    ldlt_.factorize(pattern_.matrix());
+    return ldlt_.info() == Eigen::Success;
+  }
+
+  bool solve(const Eigen::VectorXd& rhs, Eigen::VectorXd& x) {
+    x = ldlt_.solve(rhs);
+    return ldlt_.info() == Eigen::Success && x.allFinite();
+  }
+
+ private:
+  const detail::BodyOperator& op_;
+  BlockPattern pattern_;
+  std::vector<std::array<int, 4>> offsets_;
+  std::vector<int> mass_offset_;
+  Eigen::SimplicialLDLT<SparseMat, Eigen::Lower> ldlt_;
+  bool analyzed_ = false;
+};
+
+template <class Op>
+PhaseEnd augmented_lagrangian_phase(Solve<Op>& S) {
+  namespace pt = prox_newton_tol;
+  const FrictionContactProblem& p = S.p;
+  FrictionSolverResult& res = S.res;
+  detail::BodyOperator& op = S.op;
+  Eigen::VectorXd& r = S.r;
+  Eigen::VectorXd& u = S.u;
+  const int m = p.contacts, nb = op.bodies();
+  const Eigen::Index nv = 6 * static_cast<Eigen::Index>(nb);
+  std::vector<double> w(static_cast<std::size_t>(m)), rho(static_cast<std::size_t>(m)), s(static_cast<std::size_t>(m));
+  for (int c = 0; c < m; ++c) w[static_cast<std::size_t>(c)] = op.diagonal(c)(0, 0);
+  // Start from r: lambda = r, dv = M^-1 H^T r (op.begin of S.evaluate computed it), s from u.
+  Eigen::VectorXd dv(nv), lambda = r, d, g(nv), mg(nv);
+  for (int k = 0; k < nb; ++k) dv.segment<6>(6 * k) = op.body_velocity()[static_cast<std::size_t>(k)];
+  auto refresh_s = [&](const Eigen::VectorXd& uu) {
+    for (int c = 0; c < m; ++c)
+      s[static_cast<std::size_t>(c)] = p.mu[static_cast<std::size_t>(c)] * std::hypot(uu(3 * c + 1), uu(3 * c + 2));
+  };
+  refresh_s(u);
+  PrimalSystem sys(op);
+  std::vector<Mat3> D(static_cast<std::size_t>(m));
+  const Eigen::Index n3 = 3 * static_cast<Eigen::Index>(m);
+  Eigen::VectorXd y(n3), jd(n3), pk(n3), vt, yt, pt_(n3);
+  // y_c = J_c dv + q_c (+ s_c e_N).
+  auto velocities = [&](const Eigen::VectorXd& v, Eigen::VectorXd& out, bool with_s) {
+    for (int c = 0; c < m; ++c) {
+      const auto& l = op.link(c);
+      Vec3 yc = p.q.segment<3>(3 * c) + l.J0 * v.segment<6>(6 * l.b0);
+      if (l.b1 >= 0) yc.noalias() += l.J1 * v.segment<6>(6 * l.b1);
+      if (with_s) yc(0) += s[static_cast<std::size_t>(c)];
+      out.segment<3>(3 * c) = yc;
+    }
+  };
+  auto mass_product = [&](const Eigen::VectorXd& v) {
+    Eigen::VectorXd out(nv);
+    for (int k = 0; k < nb; ++k) out.segment<6>(6 * k) = op.mass(k) * v.segment<6>(6 * k);
+    return out;
+  };
+  // L at (v, y); the projections go to proj (and their Jacobians to D when asked).
+  auto lagrangian = [&](const Eigen::VectorXd& v, const Eigen::VectorXd& yy, Eigen::VectorXd& proj, bool jac) {
+    double sum = 0.5 * v.dot(mass_product(v));
+    for (int c = 0; c < m; ++c) {
+      const double rc = rho[static_cast<std::size_t>(c)];
+      const Vec3 x = lambda.segment<3>(3 * c) - rc * yy.segment<3>(3 * c);
+      const Vec3 pc = jac ? project_on_coulomb_cone(x, p.mu[static_cast<std::size_t>(c)], D[static_cast<std::size_t>(c)])
+                          : project_on_coulomb_cone(x, p.mu[static_cast<std::size_t>(c)]);
+      proj.segment<3>(3 * c) = pc;
+      sum += (pc.squaredNorm() - lambda.segment<3>(3 * c).squaredNorm()) / (2.0 * rc);
+    }
+    return sum;
+  };
+  // |J M^-1 g|: the contact velocity error of a momentum residual g.
+  auto velocity_error_norm = [&](const Eigen::VectorXd& gg) {
+    for (int k = 0; k < nb; ++k) mg.segment<6>(6 * k) = op.inverse_mass(k) * gg.segment<6>(6 * k);
+    double sum = 0.0;
+    for (int c = 0; c < m; ++c) {
+      const auto& l = op.link(c);
+      Vec3 e = l.J0 * mg.segment<6>(6 * l.b0);
+      if (l.b1 >= 0) e.noalias() += l.J1 * mg.segment<6>(6 * l.b1);
+      sum += e.squaredNorm();
+    }
+    return std::sqrt(sum);
+  };
+  double a = std::clamp(pt::kSigma * res.error, pt::kPrimalAlphaMin, pt::kAlphaMax);
+  double last_error = res.error;
+  while (S.budget_left()) {
+    ++res.prox_iterations;
+    for (int c = 0; c < m; ++c) rho[static_cast<std::size_t>(c)] = 1.0 / (a * w[static_cast<std::size_t>(c)]);
+    velocities(dv, y, true);
+    double L = lagrangian(dv, y, pk, true);
+    int inner_steps = 0;
+    const double scale = std::max(p.q.norm(), std::max(r.norm(), u.norm()));
+    for (int inner = 0; inner < pt::kPrimalMaxInner && S.budget_left(); ++inner) {
+      // g = M dv - H^T P_K(lambda - rho y)
+      g = mass_product(dv);
+      for (int c = 0; c < m; ++c) {
+        const auto& l = op.link(c);
+        const Vec3 pc = pk.segment<3>(3 * c);
+        g.segment<6>(6 * l.b0).noalias() -= l.J0.transpose() * pc;
+        if (l.b1 >= 0) g.segment<6>(6 * l.b1).noalias() -= l.J1.transpose() * pc;
+      }
+      // Stop when the velocity error the residual leaves, J M^-1 g, is small against the error measure's
+      // scale: ten times below the current error (early steps need no precise inner solve) and never
+      // below a tenth of the tolerance.
+      const double inner_target = pt::kInnerFraction * std::max(S.opt.tolerance, res.error) * scale;
+      if (velocity_error_norm(g) <= inner_target) break;
+      ++res.newton_iterations;
+      ++inner_steps;
+      ++res.factorisations;
+      if (!sys.factorize(D, rho) || !sys.solve(-g, d)) {
+        ++res.factorisation_failures;
+        res.status = FrictionSolveStatus::kFactorisationFailed;
+        return PhaseEnd::kFailed;
+      }
+      for (int c = 0; c < m; ++c) {
+        const auto& l = op.link(c);
+        Vec3 jc = l.J0 * d.segment<6>(6 * l.b0);
+        if (l.b1 >= 0) jc.noalias() += l.J1 * d.segment<6>(6 * l.b1);
+        jd.segment<3>(3 * c) = jc;
+      }
+      const double slope = g.dot(d);   // < 0: the Hessian is positive definite
+      double t = 1.0;
+      bool accepted = false;
+      for (int h = 0; h <= pt::kMaxHalvings; ++h, t *= 0.5) {
+        vt = dv + t * d;
+        yt = y + t * jd;
+        const double Lt = lagrangian(vt, yt, pt_, false);
+        if (std::isfinite(Lt) && Lt <= L + pt::kArmijo * t * slope) {
+          dv.swap(vt);
+          y.swap(yt);
+          L = lagrangian(dv, y, pk, true);
+          accepted = true;
+          break;
+        }
+      }
+      if (!accepted) {
+        ++res.line_search_failures;   // no decrease left at rounding level: the step is as good as it gets
+        break;
+      }
+    }
+    // Multiplier update (lambda = r) and De Saxce's term.
+    lambda = pk;
+    r = lambda;
+    if (!S.evaluate()) {
+      res.status = FrictionSolveStatus::kNumericalFailure;
+      return PhaseEnd::kFailed;
+    }
+    if (S.opt.trace) S.opt.trace->push_back({res.prox_iterations, a, res.newton_iterations, res.error, inner_steps > pt::kEasyInner});
+    if (S.converged()) return PhaseEnd::kConverged;
+    velocities(dv, y, false);
+    refresh_s(y);
+    if (res.error > pt::kErrorGrowth * last_error) {
+      a = std::min(pt::kAlphaMax, a / pt::kAlphaShrink);   // regularised too little: back off
+    } else if (inner_steps <= pt::kEasyInner) {
+      a = std::max(pt::kPrimalAlphaMin, pt::kAlphaShrink * a);
+    }
+    last_error = res.error;
+  }
+  return PhaseEnd::kBudget;
+}
+
+FrictionSolveStatus status_of(PhaseEnd e, const FrictionSolverResult& res) {
+  switch (e) {
+    case PhaseEnd::kConverged: return FrictionSolveStatus::kConverged;
+    case PhaseEnd::kBudget: return FrictionSolveStatus::kMaxNewtonIterations;
+    case PhaseEnd::kStalled: return FrictionSolveStatus::kLineSearchStalled;
+    case PhaseEnd::kFailed: return res.status;
+  }
+  return res.status;
+}
+
+}  // namespace
+
+FrictionSolverResult solve_prox_newton(const FrictionContactProblem& p, const FrictionSolverOptions& opt,
+                                       Eigen::VectorXd& r, Eigen::VectorXd& u) {
+  FrictionSolverResult res;
+  if (!p.body_form.empty()) {
+    detail::BodyOperator op(p.body_form);
+    Solve<detail::BodyOperator> S(p, opt, op, r, u, res);
+    if (!warm_up(S)) return res;
+    if (opt.body_inner == BodyInnerSolver::kAlartCurnier) {
+      const PhaseEnd e = alart_curnier_phase<detail::BodyOperator, BodySystem>(S, -1);
+      return S.finish(status_of(e, res));
+    }
+    if (opt.body_inner == BodyInnerSolver::kPrimalAugmentedLagrangian) return S.finish(status_of(augmented_lagrangian_phase(S), res));
+    // Alart-Curnier steps while they work (quadratic convergence where the active set is stable); after
+    // kHybridStalls stalls, the augmented Lagrangian from the best iterate (robust on dense packings).
+    const PhaseEnd first = alart_curnier_phase<detail::BodyOperator, BodySystem>(S, prox_newton_tol::kHybridStalls);
+    if (first == PhaseEnd::kConverged || first == PhaseEnd::kFailed || first == PhaseEnd::kBudget)
+      return S.finish(status_of(first, res));
+    r = S.best_r;
+    if (!S.evaluate()) return S.finish(FrictionSolveStatus::kNumericalFailure);
+    const PhaseEnd second = augmented_lagrangian_phase(S);
+    return S.finish(status_of(second, res));
+  }
+  BlockSparseMatrix3 converted;
+  const BlockSparseMatrix3& B = p.W_blocks.empty() ? (converted = to_block_sparse(p.W_dense)) : p.W_blocks;
+  detail::LocalOperator op(B);
+  if (!op.ok()) {
+    res.status = FrictionSolveStatus::kInvalidInput;
+    res.problem_status = ProblemStatus::kBadSize;
+    res.bad_block = op.bad_contact();
+    return res;
+  }
+  Solve<detail::LocalOperator> S(p, opt, op, r, u, res);
+  if (!warm_up(S)) return res;
+  const PhaseEnd e = alart_curnier_phase<detail::LocalOperator, LocalSystem>(S, -1);
+  return S.finish(status_of(e, res));
+}
+
+}  // namespace crush
