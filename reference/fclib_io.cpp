@@ -1,6 +1,9 @@
 #include "reference/fclib_io.h"
 
+#include <unistd.h>
+
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -139,8 +142,22 @@ Eigen::SparseMatrix<double> to_sparse(int rows, int cols, const std::vector<Eige
   return S;
 }
 
-// Scalar triplets of a 3m x 3m matrix -> block CSR (diagonal blocks always present, duplicates summed).
-BlockSparseMatrix3 triplets_to_blocks(int m, const std::vector<Eigen::Triplet<double>>& t) {
+// A fresh temporary name in the target's folder (same file system, so the rename is atomic).
+std::string temporary_beside(const std::string& path) {
+  return path + ".tmp" + std::to_string(static_cast<long long>(::getpid()));
+}
+
+FclibStatus rename_over(const std::string& tmp, const std::string& path) {
+  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
+    std::remove(tmp.c_str());
+    return FclibStatus::kWriteFailed;
+  }
+  return FclibStatus::kOk;
+}
+
+}  // namespace
+
+BlockSparseMatrix3 triplets_to_block_sparse(int m, const std::vector<Eigen::Triplet<double>>& t) {
   struct Entry {
     long long key;
     int local;
@@ -170,8 +187,6 @@ BlockSparseMatrix3 triplets_to_blocks(int m, const std::vector<Eigen::Triplet<do
   for (int i = 0; i < m; ++i) B.row_start[static_cast<std::size_t>(i) + 1] += B.row_start[static_cast<std::size_t>(i)];
   return B;
 }
-
-}  // namespace
 
 FclibStatus probe_fclib(const std::string& path, FclibForm& form) {
   QuietHdf5 quiet;
@@ -221,7 +236,7 @@ FclibStatus read_fclib_local(const std::string& path, FrictionContactProblem& pr
     const int m = local->W->m / 3;
     problem = FrictionContactProblem{};
     problem.contacts = m;
-    problem.W_blocks = triplets_to_blocks(m, t);
+    problem.W_blocks = triplets_to_block_sparse(m, t);
     problem.q = Eigen::Map<const Eigen::VectorXd>(local->q, 3 * static_cast<Eigen::Index>(m));
     problem.mu.assign(local->mu, local->mu + m);
   }
@@ -385,10 +400,85 @@ FclibStatus write_fclib_local(const FrictionContactProblem& problem, const std::
   local.s = nullptr;
   local.spacedim = 3;
   local.info = &info;
-  // fclib_write_local opens an existing file read-write and would fail on existing datasets.
-  std::remove(path.c_str());
+  // fclib_write_local opens an existing file read-write and would fail on existing datasets: write a
+  // fresh temporary file beside the target, then rename it over the target (atomic on POSIX).
+  const std::string tmp = temporary_beside(path);
+  std::remove(tmp.c_str());
   QuietHdf5 quiet;
-  return fclib_write_local(&local, path.c_str()) == 1 ? FclibStatus::kOk : FclibStatus::kWriteFailed;
+  if (fclib_write_local(&local, tmp.c_str()) != 1) {
+    std::remove(tmp.c_str());
+    return FclibStatus::kWriteFailed;
+  }
+  return rename_over(tmp, path);
+}
+
+FclibStatus write_fclib_global(const std::string& path, const FclibGlobalProblem& g, const std::string& title,
+                               const std::string& description, const std::string& math_info) {
+  const Eigen::Index n = g.M.rows();
+  const Eigen::Index nl = g.H.cols();
+  // libfclib ends the process (its ASSERT) on inconsistent sizes: check everything first.
+  if (n <= 0 || g.M.cols() != n || g.H.rows() != n || nl <= 0 || nl % 3 != 0 || g.f.size() != n ||
+      g.w.size() != nl || static_cast<Eigen::Index>(g.mu.size()) * 3 != nl) {
+    return FclibStatus::kWriteFailed;
+  }
+  if (!g.f.allFinite() || !g.w.allFinite()) return FclibStatus::kWriteFailed;
+  for (double mu : g.mu) {
+    if (!std::isfinite(mu) || mu < 0.0) return FclibStatus::kWriteFailed;
+  }
+  // Compressed columns (fclib nz = -1), which is Eigen's own column-major compressed storage.
+  Eigen::SparseMatrix<double> M = g.M, H = g.H;
+  M.makeCompressed();
+  H.makeCompressed();
+  for (const Eigen::SparseMatrix<double>* S : {&M, &H}) {
+    for (Eigen::Index k = 0; k < S->nonZeros(); ++k) {
+      if (!std::isfinite(S->valuePtr()[k])) return FclibStatus::kWriteFailed;
+    }
+  }
+  auto as_fclib = [](Eigen::SparseMatrix<double>& S, std::vector<int>& p, std::vector<int>& i) {
+    p.assign(S.outerIndexPtr(), S.outerIndexPtr() + S.outerSize() + 1);
+    i.assign(S.innerIndexPtr(), S.innerIndexPtr() + S.nonZeros());
+    fclib_matrix m{};
+    m.nzmax = static_cast<int>(S.nonZeros());
+    m.m = static_cast<int>(S.rows());
+    m.n = static_cast<int>(S.cols());
+    m.p = p.data();
+    m.i = i.data();
+    m.x = S.valuePtr();
+    m.nz = -1;
+    m.info = nullptr;
+    return m;
+  };
+  std::vector<int> mp, mi_, hp, hi;
+  fclib_matrix fm = as_fclib(M, mp, mi_);
+  fclib_matrix fh = as_fclib(H, hp, hi);
+  std::vector<double> f(g.f.data(), g.f.data() + n), w(g.w.data(), g.w.data() + nl), mu = g.mu;
+  std::vector<char> t(title.begin(), title.end()), d(description.begin(), description.end()),
+      mi(math_info.begin(), math_info.end());
+  t.push_back('\0');
+  d.push_back('\0');
+  mi.push_back('\0');
+  fclib_info info{};
+  info.title = t.data();
+  info.description = d.data();
+  info.math_info = mi.data();
+  fclib_global global{};
+  global.M = &fm;
+  global.H = &fh;
+  global.G = nullptr;
+  global.mu = mu.data();
+  global.f = f.data();
+  global.b = nullptr;
+  global.w = w.data();
+  global.spacedim = 3;
+  global.info = &info;
+  const std::string tmp = temporary_beside(path);
+  std::remove(tmp.c_str());
+  QuietHdf5 quiet;
+  if (fclib_write_global(&global, tmp.c_str()) != 1) {
+    std::remove(tmp.c_str());
+    return FclibStatus::kWriteFailed;
+  }
+  return rename_over(tmp, path);
 }
 
 FclibStatus read_fclib_solution_reactions(const std::string& path, Eigen::VectorXd& r) {

@@ -1,5 +1,5 @@
 // FCLIB HDF5 files (Acary, Bremond, Koziara, Perignon, INRIA RT-0444, 2014) through Debian's libfclib:
-// read the local form (W, q, mu) and the global form (M, H, f, w, mu), write the local form.
+// read the local form (W, q, mu) and the global form (M, H, f, w, mu), write both.
 //
 // Global form (fclib.h): M v = H r + f, u = H^T v + w. Eliminating v = M^-1 (H r + f) gives the local form
 //   W = H^T M^-1 H,   q = H^T M^-1 f + w,
@@ -13,6 +13,7 @@
 
 #include <cstdint>
 #include <string>
+#include <vector>
 
 #include <Eigen/Core>
 #include <Eigen/SparseCore>
@@ -65,10 +66,22 @@ FclibStatus read_fclib_global(const std::string& path, FclibGlobalProblem& globa
 FclibStatus global_to_local(const FclibGlobalProblem& global, FrictionContactProblem& problem);
 
 // Writes the local form (W as compressed rows of its block-sparse form, or of the dense form when that
-// is all there is). An existing file at `path` is replaced.
+// is all there is). An existing file at `path` is replaced (written beside it, then renamed over it).
 FclibStatus write_fclib_local(const FrictionContactProblem& problem, const std::string& path,
                               const std::string& title = "crushbench", const std::string& description = "",
                               const std::string& math_info = "");
+
+// Writes the global form (M, H, f, w, mu; no G, b), M and H as compressed columns. A file read back with
+// read_fclib gives, after global_to_local, the same W and q as global_to_local of `global` (to rounding).
+// Sizes and values are checked first (libfclib would end the process on inconsistent sizes); an invalid
+// problem gives kWriteFailed and writes nothing. The file is written beside `path` and renamed over it.
+FclibStatus write_fclib_global(const std::string& path, const FclibGlobalProblem& global,
+                               const std::string& title = "crushbench", const std::string& description = "",
+                               const std::string& math_info = "");
+
+// Scalar triplets (row, column, value) of a 3m x 3m matrix -> our block CSR: duplicates summed, a block
+// that any triplet touches is kept even when its entries are zero, diagonal blocks always present.
+BlockSparseMatrix3 triplets_to_block_sparse(int m, const std::vector<Eigen::Triplet<double>>& triplets);
 
 // The stored reactions /solution/r (3m entries), if any.
 FclibStatus read_fclib_solution_reactions(const std::string& path, Eigen::VectorXd& r);

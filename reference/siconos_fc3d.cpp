@@ -16,7 +16,14 @@
 
 namespace crush {
 
-const char* to_string(SiconosSolver s) { return s == SiconosSolver::kNsgs ? "NSGS" : "NSN_AC"; }
+const char* to_string(SiconosSolver s) {
+  switch (s) {
+    case SiconosSolver::kNsgs: return "NSGS";
+    case SiconosSolver::kNsnAc: return "NSN_AC";
+    case SiconosSolver::kProx: return "PROX";
+  }
+  return "unknown";
+}
 const char* to_string(SiconosStorage s) { return s == SiconosStorage::kDense ? "dense" : "sparse_block"; }
 const char* to_string(SiconosStatus s) {
   switch (s) {
@@ -101,12 +108,21 @@ SiconosResult solve_with_siconos(const FrictionContactProblem& problem, const Si
   const auto t0 = std::chrono::steady_clock::now();
   SiconosProblem sp(problem, opt.storage);
   if (!sp.raw()) return res;
-  SolverOptions* options = solver_options_create(opt.solver == SiconosSolver::kNsgs ? SICONOS_FRICTION_3D_NSGS
-                                                                                    : SICONOS_FRICTION_3D_NSN_AC);
+  int id = SICONOS_FRICTION_3D_NSGS;
+  if (opt.solver == SiconosSolver::kNsnAc) id = SICONOS_FRICTION_3D_NSN_AC;
+  if (opt.solver == SiconosSolver::kProx) id = SICONOS_FRICTION_3D_PROX;
+  SolverOptions* options = solver_options_create(id);
   options->iparam[SICONOS_IPARAM_MAX_ITER] = opt.max_iterations;
   options->dparam[SICONOS_DPARAM_TOL] = opt.tolerance;
   if (opt.full_error_evaluation && opt.solver == SiconosSolver::kNsgs) {
     options->iparam[SICONOS_FRICTION_3D_IPARAM_ERROR_EVALUATION] = SICONOS_FRICTION_3D_NSGS_ERROR_EVALUATION_FULL;
+  }
+  if (opt.solver == SiconosSolver::kProx) {
+    if (options->numberOfInternalSolvers < 1 || !options->internalSolvers || !options->internalSolvers[0]) {
+      solver_options_delete(options);
+      return res;
+    }
+    options->internalSolvers[0]->iparam[SICONOS_IPARAM_MAX_ITER] = opt.prox_inner_max_iterations;
   }
   if (!opt.warm_start || r.size() != n) r = Eigen::VectorXd::Zero(n);
   u = Eigen::VectorXd::Zero(n);
@@ -115,6 +131,9 @@ SiconosResult solve_with_siconos(const FrictionContactProblem& problem, const Si
   const auto t2 = std::chrono::steady_clock::now();
   res.iterations = options->iparam[SICONOS_IPARAM_ITER_DONE];
   res.reported_error = options->dparam[SICONOS_DPARAM_RESIDU];
+  if (opt.solver == SiconosSolver::kProx) {
+    res.inner_iterations = options->iparam[SICONOS_FRICTION_3D_PROXIMAL_IPARAM_CUMULATIVE_ITER_DONE];
+  }
   res.setup_seconds = std::chrono::duration<double>(t1 - t0).count();
   res.seconds = std::chrono::duration<double>(t2 - t1).count();
   res.status = res.info == 0 ? SiconosStatus::kConverged : SiconosStatus::kNotConverged;

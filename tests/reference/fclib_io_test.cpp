@@ -2,6 +2,8 @@
 
 #include <cstdio>
 #include <fstream>
+#include <limits>
+#include <vector>
 #include <string>
 
 #include <gtest/gtest.h>
@@ -157,6 +159,110 @@ TEST(FclibIo, WriteReadRoundTripIsIdentical) {
   EXPECT_EQ(back.problem.W_blocks.col, p.W_blocks.col);
   ASSERT_EQ(back.problem.W_blocks.blocks.size(), p.W_blocks.blocks.size());
   for (std::size_t k = 0; k < p.W_blocks.blocks.size(); ++k) EXPECT_EQ(back.problem.W_blocks.blocks[k], p.W_blocks.blocks[k]);
+  std::remove(path.c_str());
+}
+
+// A random global problem: M SPD and sparse (block diagonal masses and inertias with couplings), H
+// sparse (each contact touches one or two bodies).
+FclibGlobalProblem random_global(Rng& rng, int bodies, int contacts) {
+  const int n = 6 * bodies;
+  std::vector<Eigen::Triplet<double>> tm, th;
+  for (int b = 0; b < bodies; ++b) {
+    Eigen::Matrix<double, 6, 6> A;
+    for (int k = 0; k < 36; ++k) A.data()[k] = rng.uniform(-1.0, 1.0);
+    const Eigen::Matrix<double, 6, 6> S = A * A.transpose() + 6.0 * Eigen::Matrix<double, 6, 6>::Identity();
+    for (int i = 0; i < 6; ++i) {
+      for (int j = 0; j < 6; ++j) tm.emplace_back(6 * b + i, 6 * b + j, S(i, j));
+    }
+  }
+  for (int c = 0; c < contacts; ++c) {
+    const int b1 = static_cast<int>(rng.uniform(0.0, bodies - 1e-9));
+    const int b2 = (b1 + 1) % bodies;
+    for (int a = 0; a < 3; ++a) {
+      for (int i = 0; i < 6; ++i) {
+        th.emplace_back(6 * b1 + i, 3 * c + a, rng.uniform(-1.0, 1.0));
+        if (c % 2 == 0) th.emplace_back(6 * b2 + i, 3 * c + a, rng.uniform(-1.0, 1.0));
+      }
+    }
+  }
+  FclibGlobalProblem g;
+  g.M.resize(n, n);
+  g.M.setFromTriplets(tm.begin(), tm.end());
+  g.H.resize(n, 3 * contacts);
+  g.H.setFromTriplets(th.begin(), th.end());
+  g.f.resize(n);
+  for (int i = 0; i < n; ++i) g.f(i) = rng.uniform(-1.0, 1.0);
+  g.w.resize(3 * contacts);
+  for (int i = 0; i < 3 * contacts; ++i) g.w(i) = rng.uniform(-0.1, 0.1);
+  for (int c = 0; c < contacts; ++c) g.mu.push_back(rng.uniform(0.1, 0.9));
+  return g;
+}
+
+void expect_same_local(const FrictionContactProblem& a, const FrictionContactProblem& b) {
+  ASSERT_EQ(a.contacts, b.contacts);
+  const Eigen::MatrixXd Wa = to_dense(a.W_blocks), Wb = to_dense(b.W_blocks);
+  EXPECT_LE((Wa - Wb).cwiseAbs().maxCoeff(), 1e-15 * Wa.cwiseAbs().maxCoeff());
+  EXPECT_LE((a.q - b.q).cwiseAbs().maxCoeff(), 1e-15 * a.q.cwiseAbs().maxCoeff());
+  EXPECT_EQ(a.mu, b.mu);
+}
+
+// Write the global form, read it back, convert both to the local form: the same W and q to 1e-15.
+TEST(FclibIo, GlobalWriteReadRoundTrip) {
+  Rng rng(77);
+  const FclibGlobalProblem g = random_global(rng, 7, 11);
+  FrictionContactProblem local;
+  ASSERT_EQ(global_to_local(g, local), FclibStatus::kOk);
+  const std::string path = temp_path("global_roundtrip");
+  ASSERT_EQ(write_fclib_global(path, g, "global round trip", "crushbench bodies"), FclibStatus::kOk);
+  ASSERT_EQ(write_fclib_global(path, g, "global round trip", "crushbench bodies"), FclibStatus::kOk);   // replaces
+  FclibForm form{};
+  ASSERT_EQ(probe_fclib(path, form), FclibStatus::kOk);
+  EXPECT_EQ(form, FclibForm::kGlobal);
+  const FclibFile back = read_fclib(path);
+  ASSERT_EQ(back.status, FclibStatus::kOk) << to_string(back.status);
+  EXPECT_EQ(back.form, FclibForm::kGlobal);
+  EXPECT_EQ(back.title, "global round trip");
+  EXPECT_EQ(back.description, "crushbench bodies");
+  // The data themselves come back exactly.
+  EXPECT_EQ(Eigen::MatrixXd(back.global.M), Eigen::MatrixXd(g.M));
+  EXPECT_EQ(Eigen::MatrixXd(back.global.H), Eigen::MatrixXd(g.H));
+  EXPECT_EQ(back.global.f, g.f);
+  EXPECT_EQ(back.global.w, g.w);
+  expect_same_local(local, back.problem);
+  std::remove(path.c_str());
+}
+
+TEST(FclibIo, BoxStacksGlobalRewrittenReadsTheSame) {
+  REQUIRE_FILE(kBoxStacks);
+  const FclibFile f = read_fclib(kBoxStacks);
+  ASSERT_EQ(f.status, FclibStatus::kOk);
+  const std::string path = temp_path("boxstacks_rewritten");
+  ASSERT_EQ(write_fclib_global(path, f.global, f.title, f.description), FclibStatus::kOk);
+  const FclibFile back = read_fclib(path);
+  ASSERT_EQ(back.status, FclibStatus::kOk) << to_string(back.status);
+  expect_same_local(f.problem, back.problem);
+  std::remove(path.c_str());
+}
+
+TEST(FclibIo, GlobalWriteRejectsInconsistentProblemsAndKeepsTheOldFile) {
+  Rng rng(5);
+  const FclibGlobalProblem good = random_global(rng, 3, 4);
+  const std::string path = temp_path("global_keep");
+  ASSERT_EQ(write_fclib_global(path, good), FclibStatus::kOk);
+  std::vector<FclibGlobalProblem> bad(6, good);
+  bad[0].f.resize(3);                              // f of the wrong size
+  bad[1].w.resize(5);                              // w of the wrong size
+  bad[2].mu.pop_back();                            // mu of the wrong size
+  bad[3].mu[0] = -0.1;                             // negative friction
+  bad[4].f(0) = std::numeric_limits<double>::quiet_NaN();
+  bad[5].H.resize(bad[5].M.rows(), 7);             // H columns not a multiple of 3
+  for (std::size_t k = 0; k < bad.size(); ++k) {
+    EXPECT_EQ(write_fclib_global(path, bad[k]), FclibStatus::kWriteFailed) << k;
+  }
+  const FclibFile back = read_fclib(path);
+  ASSERT_EQ(back.status, FclibStatus::kOk);
+  EXPECT_EQ(back.global.f, good.f);
+  EXPECT_EQ(write_fclib_global("/nonexistent/dir/x.hdf5", good), FclibStatus::kWriteFailed);
   std::remove(path.c_str());
 }
 

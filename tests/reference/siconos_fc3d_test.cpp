@@ -84,6 +84,27 @@ TEST(SiconosFc3d, NsgsAndNsnAcSolveSmallProblems) {
   }
 }
 
+// PROX (fc3d_proximal, inner NSN_AC) reaches the tolerance on our measure; it reports its proximal steps
+// and the inner iterations summed over them.
+TEST(SiconosFc3d, ProxSolvesSmallProblems) {
+  Rng rng(13);
+  const FrictionContactProblem p = random_problem(rng, 10);
+  EXPECT_STREQ(to_string(SiconosSolver::kProx), "PROX");
+  for (SiconosStorage st : {SiconosStorage::kDense, SiconosStorage::kSparseBlock}) {
+    SiconosOptions opt;
+    opt.solver = SiconosSolver::kProx;
+    opt.storage = st;
+    opt.tolerance = 1e-10;
+    opt.max_iterations = 1000;
+    Eigen::VectorXd r, u;
+    const SiconosResult res = solve_with_siconos(p, opt, r, u);
+    EXPECT_EQ(res.status, SiconosStatus::kConverged) << to_string(st);
+    EXPECT_GT(res.iterations, 0);
+    EXPECT_GE(res.inner_iterations, res.iterations);   // at least one inner iteration per proximal step
+    EXPECT_LT(fc3d_error(p, r), 1e-9) << to_string(st);
+  }
+}
+
 TEST(SiconosFc3d, InvalidProblemIsNamed) {
   FrictionContactProblem p;
   p.contacts = 2;
