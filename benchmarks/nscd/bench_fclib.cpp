@@ -1,23 +1,39 @@
 // Time to reach the tolerance (1e-8 on the Siconos 4.4 error measure) on each FCLIB problem of
-// ../shared/fclib/, for our nonlinear Gauss-Seidel and for Siconos NSGS in the same process.
-//   BM_CrushGaussSeidel/<file>        our GS (block-sparse W); items = contact updates (sweeps x contacts),
-//                                     so 1 / items_per_second is the cost per contact per sweep
-//   BM_SiconosNsgs/<file>/sparse      Siconos NSGS, W in its sparse-block format, its default stopping test
-//   BM_SiconosNsgs/<file>/sparse_full same with full error evaluation every iteration (same test as ours)
-//   BM_SiconosNsgs/<file>/dense       Siconos NSGS on dense W (one iteration only: it is slow)
-// Counters: iterations (sweeps), error (the Siconos measure of the returned r, computed by Siconos'
-// fc3d_compute_error for Siconos and by ours for ours), contacts. Files that are absent are skipped.
+// ../shared/fclib/ and each Siconos text problem of ../shared/fclib/siconos-dat/, for each of our methods
+// (friction_methods(), through solve_friction_contact as every caller runs them) and for Siconos NSGS, in
+// the same process.
+//   BM_Crush/<method>/Fclib/<file>          our method (block-sparse W); items = contact updates (sweeps x
+//                                           contacts), so for Gauss-Seidel 1 / items_per_second is the cost
+//                                           per contact per sweep
+//   BM_SiconosNsgs/Fclib/<file>/sparse      Siconos NSGS, W in its sparse-block format, its default stopping
+//                                           test (a lighter estimate than the error it is judged by)
+//   BM_SiconosNsgs/Fclib/<file>/sparse_full same with full error evaluation every iteration (same test as ours)
+//   BM_SiconosNsgs/Fclib/<file>/dense       Siconos NSGS on dense W (one iteration only: it is slow)
+//   BM_Crush/<method>/Dat/<file>, BM_SiconosNsgs/Dat/<file>/sparse_full: the same on the .dat problems
+//                                           (NSGS' default test is left out there: on Capsules-i101 it runs
+//                                           its 100 000-iteration cap, 12 s, for a 1e-6 request)
+// Counters: iterations (sweeps or Newton iterations), error (the Siconos measure of the returned r,
+// computed by Siconos' fc3d_compute_error for Siconos and by ours for ours), contacts, converged. Files
+// that are absent are skipped. The whole profile with NSN_AC and PROX, crash-contained, is
+// `crushbench fclib-profile` (README).
 //
-// Run: build/bench_nscd --benchmark_filter=Fclib --benchmark_min_time=1x   (or leave the default)
+// Run: build/bench_nscd --benchmark_filter='Fclib|Dat' --benchmark_min_time=1x   (or leave the default)
+#include <algorithm>
+#include <filesystem>
 #include <fstream>
+#include <map>
+#include <memory>
 #include <string>
 #include <vector>
 
 #include <benchmark/benchmark.h>
 
 #include "reference/fclib_io.h"
+#include "reference/problem_file.h"
+#include "reference/siconos_dat.h"
 #include "reference/siconos_fc3d.h"
 #include "solver/dynamics/friction_contact.h"
+#include "solver/dynamics/friction_solver.h"
 
 namespace crush {
 namespace {
@@ -31,41 +47,50 @@ const std::vector<std::string>& fclib_files() {
   return files;
 }
 
-std::string fclib_path(const std::string& name) { return std::string(CRUSHBENCH_SOURCE_DIR) + "/../shared/fclib/" + name; }
+std::string shared_dir() { return std::string(CRUSHBENCH_SOURCE_DIR) + "/../shared/fclib/"; }
 
 bool present(const std::string& path) {
   std::ifstream f(path);
   return f.good();
 }
 
-void BM_CrushGaussSeidel(benchmark::State& state, const std::string& path) {
-  const FclibFile f = read_fclib(path);
-  if (f.status != FclibStatus::kOk) {
-    state.SkipWithError(("cannot read " + path).c_str());
+// Each problem is read once (the .dat reader runs Siconos in a child process) and kept for the run.
+const ProblemFile& problem(const std::string& path) {
+  static std::map<std::string, std::unique_ptr<ProblemFile>> cache;
+  auto& slot = cache[path];
+  if (!slot) slot = std::make_unique<ProblemFile>(read_problem_file(path, default_siconos_dat_limits()));
+  return *slot;
+}
+
+void BM_Crush(benchmark::State& state, const std::string& path, FrictionMethod method) {
+  const ProblemFile& f = problem(path);
+  if (!f.ok) {
+    state.SkipWithError(("cannot read " + path + ": " + f.status).c_str());
     return;
   }
-  GaussSeidelOptions opt;
+  FrictionSolverOptions opt;
+  opt.method = method;
   opt.tolerance = kTolerance;
   opt.max_sweeps = kMaxIterations;
   Eigen::VectorXd r, u;
-  GaussSeidelResult res;
+  FrictionSolverResult res;
   long long updates = 0;
   for (auto _ : state) {
-    res = solve_gauss_seidel(f.problem, opt, r, u);
+    res = solve_friction_contact(f.problem, opt, r, u);
     benchmark::DoNotOptimize(r.data());
     updates += static_cast<long long>(res.sweeps) * f.problem.contacts;
   }
   state.SetItemsProcessed(updates);
-  state.counters["iterations"] = res.sweeps;
+  state.counters["iterations"] = res.newton_iterations > 0 ? res.newton_iterations : res.sweeps;
   state.counters["error"] = res.error;
   state.counters["contacts"] = f.problem.contacts;
-  state.counters["converged"] = res.status == GaussSeidelStatus::kConverged ? 1 : 0;
+  state.counters["converged"] = res.status == FrictionSolveStatus::kConverged ? 1 : 0;
 }
 
 void BM_SiconosNsgs(benchmark::State& state, const std::string& path, SiconosStorage storage, bool full_error) {
-  const FclibFile f = read_fclib(path);
-  if (f.status != FclibStatus::kOk) {
-    state.SkipWithError(("cannot read " + path).c_str());
+  const ProblemFile& f = problem(path);
+  if (!f.ok) {
+    state.SkipWithError(("cannot read " + path + ": " + f.status).c_str());
     return;
   }
   SiconosOptions opt;
@@ -95,15 +120,21 @@ void BM_FclibFilesAbsent(benchmark::State& state) {
   state.SkipWithError("no FCLIB file in ../shared/fclib/ beside the checkout: nothing to measure");
 }
 
+void register_ours(const std::string& prefix, const std::string& path) {
+  for (FrictionMethod m : friction_methods()) {
+    benchmark::RegisterBenchmark(("BM_Crush/" + std::string(to_string(m)) + "/" + prefix).c_str(), BM_Crush, path, m)
+        ->Unit(benchmark::kMillisecond);
+  }
+}
+
 const bool registered = [] {
   int found = 0;
   for (const std::string& name : fclib_files()) {
-    const std::string path = fclib_path(name);
+    const std::string path = shared_dir() + name;
     if (!present(path)) continue;
     ++found;
     const std::string stem = name.substr(0, name.find('-'));
-    benchmark::RegisterBenchmark(("BM_CrushGaussSeidel/Fclib/" + stem).c_str(), BM_CrushGaussSeidel, path)
-        ->Unit(benchmark::kMillisecond);
+    register_ours("Fclib/" + stem, path);
     benchmark::RegisterBenchmark(("BM_SiconosNsgs/Fclib/" + stem + "/sparse").c_str(), BM_SiconosNsgs, path,
                                  SiconosStorage::kSparseBlock, false)
         ->Unit(benchmark::kMillisecond);
@@ -114,6 +145,21 @@ const bool registered = [] {
                                  SiconosStorage::kDense, false)
         ->Unit(benchmark::kMillisecond)
         ->Iterations(1);
+  }
+  for (const std::string& path : list_problem_files(shared_dir() + "siconos-dat")) {
+    ++found;
+    std::string stem = std::filesystem::path(path).filename().string();
+    for (const char* ext : {".hdf5.dat", ".dat"}) {
+      const std::string e(ext);
+      if (stem.size() > e.size() && stem.compare(stem.size() - e.size(), e.size(), e) == 0) {
+        stem.resize(stem.size() - e.size());
+        break;
+      }
+    }
+    register_ours("Dat/" + stem, path);
+    benchmark::RegisterBenchmark(("BM_SiconosNsgs/Dat/" + stem + "/sparse_full").c_str(), BM_SiconosNsgs, path,
+                                 SiconosStorage::kSparseBlock, true)
+        ->Unit(benchmark::kMillisecond);
   }
   if (found == 0) benchmark::RegisterBenchmark("BM_FclibFilesAbsent", BM_FclibFilesAbsent);
   return true;
