@@ -17,7 +17,7 @@
 // that are absent are skipped. The whole profile with NSN_AC and PROX, crash-contained, is
 // `crushbench fclib-profile` (README).
 //
-// Run: build/bench_nscd --benchmark_filter='Fclib|Dat' --benchmark_min_time=1x   (or leave the default)
+// Run: build/bench_nscd --benchmark_filter='Fclib|Dat' --benchmark_min_time=0.1   (this Google Benchmark takes seconds)
 #include <algorithm>
 #include <filesystem>
 #include <fstream>
