@@ -20,6 +20,14 @@
 namespace crush {
 namespace {
 
+// AddressSanitizer catches SIGSEGV itself and, with abort_on_error=1 (make sanitize), ends the process
+// with SIGABRT after its report: the crash is contained all the same, under another signal.
+#if defined(__SANITIZE_ADDRESS__)
+constexpr bool kAsan = true;
+#else
+constexpr bool kAsan = false;
+#endif
+
 ChildLimits quick_limits() {
   ChildLimits l;
   l.wall_seconds = 10.0;
@@ -73,8 +81,12 @@ TEST(ChildProcess, SegfaultIsASignalAndTheNextChildRuns) {
       },
       quick_limits());
   EXPECT_EQ(crash.status, ChildStatus::kSignalled);
-  EXPECT_EQ(crash.signal, SIGSEGV);
-  EXPECT_NE(crash.reason().find("SIGSEGV"), std::string::npos);
+  if (kAsan && crash.signal == SIGABRT) {
+    EXPECT_NE(crash.output_tail.find("AddressSanitizer"), std::string::npos) << crash.output_tail;
+  } else {
+    EXPECT_EQ(crash.signal, SIGSEGV);
+    EXPECT_NE(crash.reason().find("SIGSEGV"), std::string::npos);
+  }
   const ChildOutcome next = run_in_child([] { return std::string("fine"); }, quick_limits());
   EXPECT_EQ(next.status, ChildStatus::kOk);
   EXPECT_EQ(next.payload, "fine");

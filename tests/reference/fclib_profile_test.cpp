@@ -106,7 +106,13 @@ TEST(FclibProfile, CrashesExitsAndTimeoutsAreFailuresAndTheRunGoesOn) {
                      }};
   const ProfileRecord r_segv = run_profile_solve(p, segv, 1e-6, quick());
   EXPECT_EQ(r_segv.outcome, ProfileOutcome::kCrashed);
+  // Under AddressSanitizer (make sanitize, abort_on_error=1) its SEGV handler ends the child with SIGABRT.
+#if defined(__SANITIZE_ADDRESS__)
+  EXPECT_TRUE(r_segv.reason.find("SIGSEGV") != std::string::npos || r_segv.reason.find("SIGABRT") != std::string::npos)
+      << r_segv.reason;
+#else
   EXPECT_NE(r_segv.reason.find("SIGSEGV"), std::string::npos) << r_segv.reason;
+#endif
   EXPECT_LT(r_segv.seconds, 0.0);
   const ProfileRecord r_abort = run_profile_solve(p, aborts, 1e-6, quick());
   EXPECT_EQ(r_abort.outcome, ProfileOutcome::kCrashed);
