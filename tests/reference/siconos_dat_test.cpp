@@ -267,6 +267,19 @@ TEST_P(SiconosDatBadFiles, NamedStatusNeverACrash) {
 
 INSTANTIATE_TEST_SUITE_P(Cases, SiconosDatBadFiles, ::testing::Range(0, static_cast<int>(bad_files().size())));
 
+// A reader child that does not come back (here: killed at once by a wall limit of 1 us) is a named
+// reader failure with the child's reason, not a crash or a hang of the caller.
+TEST(SiconosDat, ReaderChildFailureIsNamed) {
+  const std::string path = write_temp("reader_fails", one_contact_text());
+  ChildLimits l = default_siconos_dat_limits();
+  l.wall_seconds = 1e-6;
+  const SiconosDatFile f = read_siconos_dat(path, l);
+  EXPECT_EQ(f.status, SiconosDatStatus::kReaderFailed);
+  EXPECT_NE(f.detail.find("wall-time"), std::string::npos) << f.detail;
+  EXPECT_EQ(f.problem.contacts, 0);
+  std::remove(path.c_str());
+}
+
 TEST(SiconosDat, MissingFileIsNamed) {
   const SiconosDatFile f = read_siconos_dat("/nonexistent/none.dat");
   EXPECT_EQ(f.status, SiconosDatStatus::kFileMissing);
