@@ -360,7 +360,7 @@ PhaseEnd alart_curnier_phase(Solve<Op>& S, int stall_budget) {
   System sys(S.op);
   std::vector<AlartCurnierValue> ac(static_cast<std::size_t>(m));
   Eigen::VectorXd rk, F, Ft, dr, du, rt, ut;
-  double a = std::clamp(pt::kSigma * res.error, pt::kAlphaMin, pt::kAlphaMax);
+  double a = pt::kAlphaStart;
   int stalls = 0;
   while (S.budget_left()) {
     ++res.prox_iterations;

@@ -11,12 +11,14 @@
 // The scheme:
 //  1. Gauss-Seidel warm-up (the shared sweeps of friction_contact.h) until options.warmup_tolerance or
 //     options.warmup_sweeps: it settles most of the active set cheaply.
-//  2. Proximal steps. alpha starts at clamp(kSigma * error, kAlphaMin, kAlphaMax) from the current
-//     fc3d_error (the rule of Siconos' PROX, relative here to each contact's W_NN so that it is unit-free),
-//     shrinks tenfold after every step whose inner solve was easy and grows tenfold after a stall. Inside, a
+//  2. Proximal steps. alpha (relative to each contact's W_NN, so unit-free) starts at kAlphaStart: almost no
+//     regularisation, a near-plain semismooth Newton, which the warm start usually lets converge; it grows
+//     tenfold after a stall and shrinks tenfold after a step whose inner solve was easy. Inside, a
 //     semismooth Newton on the Alart-Curnier function F(r) = Phi(r, u + Lambda (r - r_k)) (alart_curnier.h,
 //     rho_c = 1 / W_cc,NN): solve (A + B Lambda + B W) dr = -F, Armijo backtracking on |F|^2 / 2, until
-//     |F| <= kInnerReduction |F(r_k)|. Then r_k = r and the exact error decides.
+//     |F| <= kInnerReduction |F(r_k)|. Then r_k = r, the iterate is projected on the cones and the exact
+//     error decides. (Measured: Siconos PROX's rule alpha = 5 error made Capsules take 107 Newton steps,
+//     the 124-point step 250 of the CI bed 81; alpha from 1e-6 takes 35 and 39.)
 //  3. The linear solve, by form of W (both sparse direct, Eigen's SparseLU with COLAMD ordering):
 //     local form: the 3m x 3m matrix (A + B Lambda) + B W on W's block pattern;
 //     body form:  with C = A + B Lambda (invertible for alpha > 0) and G = C^-1 B, eliminate dr:
@@ -36,7 +38,9 @@
 namespace crush {
 
 namespace prox_newton_tol {
-// alpha = kSigma * error (Siconos PROX's sigma, with its exponent nu = 1). Unit: ratio to W_cc,NN per error.
+// Alart-Curnier phase: alpha's start. Augmented-Lagrangian phase: alpha = kSigma * error at its start
+// (Siconos PROX's sigma, with its exponent nu = 1). Unit: ratio to W_cc,NN (per error for kSigma).
+inline constexpr double kAlphaStart = 1e-6;
 inline constexpr double kSigma = 5.0;
 // Bounds of alpha. kAlphaMin keeps the body-form matrix's condition near 1 / kAlphaMin (double precision
 // leaves ~1e-8 relative in the Newton direction, which the next proximal step corrects). Unit: ratio to W_NN.
@@ -53,7 +57,7 @@ inline constexpr double kAlphaShrink = 0.1;
 // An inner solve whose merit |F|^2 fell by less than this factor in kSlowSteps consecutive Newton steps
 // stops and counts as a stall (alpha grows tenfold): the semismooth Newton is cycling between active sets.
 inline constexpr double kSlowReduction = 0.5;
-inline constexpr int kSlowSteps = 3;
+inline constexpr int kSlowSteps = 10;
 // Body form (augmented Lagrangian): an inner solve stops when the contact velocity error of its momentum
 // residual, |J M^-1 g|, is below kInnerFraction times the current error times the error's normalisation
 // max(|q|, |r|, |u|) (and never below kInnerFraction times the tolerance). A proximal step that raised the
@@ -64,8 +68,9 @@ inline constexpr double kInnerFraction = 0.1;
 inline constexpr double kPrimalAlphaMin = 1e-6;
 inline constexpr int kPrimalMaxInner = 10;
 // Body form, hybrid inner solver: the Alart-Curnier steps give way to the augmented Lagrangian after this
-// many stalls.
-inline constexpr int kHybridStalls = 2;
+// many stalls (measured on the first 400 loading steps of the CI bed at 1e-6: 41.6 Newton steps per step;
+// on a dense 50-grain bed state, 1256 points, where Alart-Curnier alone does not converge, 313).
+inline constexpr int kHybridStalls = 4;
 inline constexpr double kErrorGrowth = 10.0;
 // Armijo: accept t when |F(r + t dr)|^2 <= (1 - 2 kArmijo t) |F(r)|^2; t halves at most kMaxHalvings times.
 inline constexpr double kArmijo = 1e-4;

@@ -494,6 +494,7 @@ void World::solve_contacts(StepStats& stats) {
   o.warmup_tolerance = params_.newton_warmup_tolerance;
   o.warmup_sweeps = params_.newton_warmup_sweeps;
   o.max_newton_iterations = params_.newton_max_iterations;
+  o.body_inner = params_.newton_inner;
   const int m = static_cast<int>(contacts_.size());
   stats.contacts = m;
   Eigen::VectorXd r0;
@@ -506,10 +507,16 @@ void World::solve_contacts(StepStats& stats) {
   // problem of all points. Why: a candidate whose gap does not close adds its e = g / (theta dt) to q, and
   // Siconos' error divides by |q| (friction_contact.h), so the far candidates of the contact margin would
   // make any tolerance meaningless (measured on a 50-grain bed: |q| = 225 m/s with them, 0.035 without).
+  // "Closes" is taken with a margin: a point whose free motion opens it more slowly than the fastest
+  // closing point (v_close) may well be closed by the impulses (grains at rest on each other: the same free
+  // fall, zero relative free velocity, a gap of rounding size), so it enters too (selection_margin; on the
+  // 50-grain bench bed without it, Gauss-Seidel capped at 200 sweeps ran 5-8 rounds a step).
+  double v_close = 0.0;
+  for (int c = 0; c < m; ++c) v_close = std::max(v_close, -full_.q(3 * c));
   std::vector<int> rows;
   std::vector<char> in(static_cast<std::size_t>(m), 0);
   for (int c = 0; c < m; ++c)
-    if (full_.q(3 * c) <= 0.0 || r0.segment<3>(3 * c).squaredNorm() > 0.0) {
+    if (full_.q(3 * c) <= params_.selection_margin * v_close || r0.segment<3>(3 * c).squaredNorm() > 0.0) {
       rows.push_back(c);
       in[static_cast<std::size_t>(c)] = 1;
     }

@@ -109,6 +109,11 @@ struct WorldParams {
   double newton_warmup_tolerance = 1e-4;
   int newton_warmup_sweeps = 50;
   int newton_max_iterations = 200;
+  BodyInnerSolver newton_inner = BodyInnerSolver::kHybrid;
+  // A point enters the solve when its free normal velocity q_N is at most this fraction of the fastest
+  // closing speed of the step (see World::solve_contacts); 0 takes only the points the free motion closes
+  // (more join rounds). Unit: fraction of max(-q_N).
+  double selection_margin = 1.0;
 };
 
 enum class StepStatus : std::uint8_t {

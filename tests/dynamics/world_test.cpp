@@ -150,8 +150,9 @@ double normal_velocity(const World& w, const Contact& c) {
 // the Siconos measure; the points that carry impulse then have |u_N| within 1e-6 of that scale), for both
 // methods.
 TEST(WorldSolve, EveryPointObeysSignoriniAfterTheStep) {
+  for (double margin : {0.0, 1.0}) {
   for (FrictionMethod method : friction_methods()) {
-    SCOPED_TRACE(to_string(method));
+    SCOPED_TRACE(std::string(to_string(method)) + " margin " + std::to_string(margin));
     Scene s;
     s.grain.vertices = 12;
     s.grain.size_m = 0.01;
@@ -167,6 +168,8 @@ TEST(WorldSolve, EveryPointObeysSignoriniAfterTheStep) {
     ASSERT_TRUE(sim);
     sim->mutable_world().mutable_params().solver_method = method;
     sim->mutable_world().mutable_params().newton_max_iterations = 5000;
+    // Margin 0: only the points the free motion closes enter at first, so that the join rounds are exercised.
+    sim->mutable_world().mutable_params().selection_margin = margin;
     int excluded_seen = 0, rounds_over_one = 0;
     for (int step = 0; step < 250; ++step) {
       const SimulationStepInfo info = sim->step();
@@ -192,7 +195,10 @@ TEST(WorldSolve, EveryPointObeysSignoriniAfterTheStep) {
     }
     // The pour exercises the selection: points left out of the solve, and steps where one had to join.
     EXPECT_GT(excluded_seen, 100);
-    EXPECT_GT(rounds_over_one, 0);
+    if (margin == 0.0) {
+      EXPECT_GT(rounds_over_one, 0);
+    }
+  }
   }
 }
 
