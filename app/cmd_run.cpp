@@ -23,8 +23,17 @@ int run_run(RunCliOptions& o) {
   }
   if (o.run.resume_dir.empty() && o.run.scene_path.empty()) throw UsageError("give a SCENE file or --resume DIR");
   o.run.version = CRUSHBENCH_VERSION;
+  // The world's problems are in body form: written as the FCLIB global form (M, H, w: a few kB where the
+  // local W of a packing is megabytes), which read_fclib turns back into the same body form and W.
   o.run.write_fclib = [](const crush::FrictionContactProblem& p, const std::string& path) -> std::string {
-    const crush::FclibStatus s = crush::write_fclib_local(p, path, "crushbench run");
+    crush::FclibStatus s;
+    if (!p.body_form.empty()) {
+      crush::FclibGlobalProblem g;
+      s = crush::body_form_to_global(p, g);
+      if (s == crush::FclibStatus::kOk) s = crush::write_fclib_global(path, g, "crushbench run");
+    } else {
+      s = crush::write_fclib_local(p, path, "crushbench run");
+    }
     return s == crush::FclibStatus::kOk ? std::string() : std::string(crush::to_string(s));
   };
   try {

@@ -9,6 +9,7 @@
 #include <cstring>
 #include <vector>
 
+#include <Eigen/Cholesky>
 #include <Eigen/SparseCholesky>
 #include <hdf5.h>
 #include <hdf5_hl.h>
@@ -311,6 +312,95 @@ FclibStatus global_to_local(const FclibGlobalProblem& g, FrictionContactProblem&
   return FclibStatus::kOk;
 }
 
+FclibStatus body_form_to_global(const FrictionContactProblem& p, FclibGlobalProblem& g) {
+  if (p.body_form.empty() || validate(p) != ProblemStatus::kOk) return FclibStatus::kWriteFailed;
+  const BodyForm& F = p.body_form;
+  const int nb = F.bodies, m = p.contacts;
+  std::vector<Eigen::Triplet<double>> mt, ht;
+  for (int k = 0; k < nb; ++k) {
+    const Mat6 M = F.inverse_mass[static_cast<std::size_t>(k)].inverse();
+    for (int j = 0; j < 6; ++j)
+      for (int i = 0; i < 6; ++i)
+        if (M(i, j) != 0.0) mt.emplace_back(6 * k + i, 6 * k + j, M(i, j));
+  }
+  for (int c = 0; c < m; ++c)
+    for (int side = 0; side < 2; ++side) {
+      const int b = F.body[static_cast<std::size_t>(c)][static_cast<std::size_t>(side)];
+      if (b < 0) continue;
+      const Mat36& J = F.jacobian[static_cast<std::size_t>(c)][static_cast<std::size_t>(side)];
+      for (int k = 0; k < 3; ++k)
+        for (int i = 0; i < 6; ++i)
+          if (J(k, i) != 0.0) ht.emplace_back(6 * b + i, 3 * c + k, J(k, i));   // H = J^T
+    }
+  g = FclibGlobalProblem{};
+  g.M.resize(6 * nb, 6 * nb);
+  g.M.setFromTriplets(mt.begin(), mt.end());
+  g.H.resize(6 * nb, 3 * m);
+  g.H.setFromTriplets(ht.begin(), ht.end());
+  g.f = Eigen::VectorXd::Zero(6 * nb);
+  g.w = p.q;
+  g.mu = p.mu;
+  return FclibStatus::kOk;
+}
+
+bool global_to_body_form(const FclibGlobalProblem& g, FrictionContactProblem& problem) {
+  const Eigen::Index n = g.M.rows();
+  if (n == 0 || n % 6 != 0 || g.M.cols() != n || g.H.rows() != n || g.H.cols() % 3 != 0) return false;
+  const int nb = static_cast<int>(n / 6), m = static_cast<int>(g.H.cols() / 3);
+  if (static_cast<int>(g.mu.size()) != m || g.f.size() != n || g.w.size() != 3 * m) return false;
+  BodyForm F;
+  F.bodies = nb;
+  std::vector<Mat6> mass(static_cast<std::size_t>(nb), Mat6::Zero());
+  for (int j = 0; j < g.M.outerSize(); ++j)
+    for (Eigen::SparseMatrix<double>::InnerIterator it(g.M, j); it; ++it) {
+      if (it.row() / 6 != it.col() / 6) return false;   // not block-diagonal
+      mass[static_cast<std::size_t>(it.col() / 6)](it.row() % 6, it.col() % 6) = it.value();
+    }
+  F.inverse_mass.resize(static_cast<std::size_t>(nb));
+  for (int k = 0; k < nb; ++k) {
+    const Eigen::LLT<Mat6> llt(mass[static_cast<std::size_t>(k)]);
+    if (llt.info() != Eigen::Success) return false;
+    F.inverse_mass[static_cast<std::size_t>(k)] = llt.solve(Mat6::Identity());
+    F.inverse_mass[static_cast<std::size_t>(k)] =
+        0.5 * (F.inverse_mass[static_cast<std::size_t>(k)] + F.inverse_mass[static_cast<std::size_t>(k)].transpose()).eval();
+  }
+  // Each contact's columns: at most two bodies.
+  F.body.assign(static_cast<std::size_t>(m), {-1, -1});
+  F.jacobian.assign(static_cast<std::size_t>(m), {Mat36::Zero(), Mat36::Zero()});
+  for (int col = 0; col < g.H.outerSize(); ++col) {
+    const int c = col / 3, k = col % 3;
+    for (Eigen::SparseMatrix<double>::InnerIterator it(g.H, col); it; ++it) {
+      if (it.value() == 0.0) continue;
+      const int b = static_cast<int>(it.row() / 6);
+      auto& bodies = F.body[static_cast<std::size_t>(c)];
+      int side = bodies[0] == b ? 0 : bodies[1] == b ? 1 : -1;
+      if (side < 0) {
+        if (bodies[0] < 0) side = 0;
+        else if (bodies[1] < 0) side = 1;
+        else return false;   // a third body
+        bodies[static_cast<std::size_t>(side)] = b;
+      }
+      F.jacobian[static_cast<std::size_t>(c)][static_cast<std::size_t>(side)](k, it.row() % 6) = it.value();
+    }
+  }
+  for (int c = 0; c < m; ++c)
+    if (F.body[static_cast<std::size_t>(c)][0] < 0) return false;   // a contact on no body
+  // q = H^T M^-1 f + w.
+  Eigen::VectorXd q = g.w;
+  std::vector<Vec6> mf(static_cast<std::size_t>(nb));
+  for (int k = 0; k < nb; ++k) mf[static_cast<std::size_t>(k)] = F.inverse_mass[static_cast<std::size_t>(k)] * g.f.segment<6>(6 * k);
+  for (int c = 0; c < m; ++c)
+    for (int side = 0; side < 2; ++side) {
+      const int b = F.body[static_cast<std::size_t>(c)][static_cast<std::size_t>(side)];
+      if (b >= 0) q.segment<3>(3 * c) += F.jacobian[static_cast<std::size_t>(c)][static_cast<std::size_t>(side)] * mf[static_cast<std::size_t>(b)];
+    }
+  problem.contacts = m;
+  problem.body_form = std::move(F);
+  problem.q = q;
+  problem.mu = g.mu;
+  return validate(problem) == ProblemStatus::kOk;
+}
+
 FclibFile read_fclib(const std::string& path) {
   FclibFile out;
   out.status = probe_fclib(path, out.form);
@@ -320,6 +410,10 @@ FclibFile read_fclib(const std::string& path) {
   } else {
     out.status = read_fclib_global(path, out.global);
     if (out.status == FclibStatus::kOk) out.status = global_to_local(out.global, out.problem);
+    if (out.status == FclibStatus::kOk) {
+      FrictionContactProblem with_bodies = out.problem;
+      if (global_to_body_form(out.global, with_bodies)) out.problem.body_form = std::move(with_bodies.body_form);
+    }
   }
   if (out.status == FclibStatus::kOk) {
     QuietHdf5 quiet;

@@ -58,7 +58,8 @@ struct FclibFile {
 // Which form a file holds (kFileMissing / kNoProblem when neither).
 FclibStatus probe_fclib(const std::string& path, FclibForm& form);
 
-// Reads a file of either form; a global problem is converted to the local form.
+// Reads a file of either form; a global problem is converted to the local form (and, when it has the
+// structure, also to the body form: global_to_body_form).
 FclibFile read_fclib(const std::string& path);
 
 FclibStatus read_fclib_local(const std::string& path, FrictionContactProblem& problem);
@@ -78,6 +79,17 @@ FclibStatus write_fclib_local(const FrictionContactProblem& problem, const std::
 FclibStatus write_fclib_global(const std::string& path, const FclibGlobalProblem& global,
                                const std::string& title = "crushbench", const std::string& description = "",
                                const std::string& math_info = "");
+
+// The body form of a problem (W = H M^-1 H^T, friction_contact.h) as the FCLIB global form: M block-diagonal
+// (each body's 6x6 mass, the inverse of its inverse mass), H^T = the contacts' Jacobians, f = 0 (v is the
+// velocity change the impulses make), w = q. kWriteFailed when the problem has no body form or is invalid.
+FclibStatus body_form_to_global(const FrictionContactProblem& problem, FclibGlobalProblem& global);
+
+// The converse, when the global problem is one: M block-diagonal with 6x6 blocks and every contact's three
+// columns of H on at most two bodies. Fills problem.body_form and problem.q (= H^T M^-1 f + w) and
+// problem.mu; false (problem untouched) otherwise. read_fclib sets the body form of a global file this way
+// beside its W, so that our solvers run on it as the world runs them.
+bool global_to_body_form(const FclibGlobalProblem& global, FrictionContactProblem& problem);
 
 // Scalar triplets (row, column, value) of a 3m x 3m matrix -> our block CSR: duplicates summed, a block
 // that any triplet touches is kept even when its entries are zero, diagonal blocks always present.

@@ -275,3 +275,104 @@ TEST(FclibIo, WriteRejectsInvalidProblem) {
 
 }  // namespace
 }  // namespace crush
+
+namespace crush {
+namespace {
+
+// A small body-form problem: 4 bodies, 9 contacts, some against a fixed wall.
+FrictionContactProblem small_body_form(Rng& rng) {
+  FrictionContactProblem p;
+  const int nb = 4, m = 9;
+  p.contacts = m;
+  p.body_form.bodies = nb;
+  for (int k = 0; k < nb; ++k) {
+    Mat6 A = Mat6::Zero();
+    for (int i = 0; i < 6; ++i)
+      for (int j = 0; j < 6; ++j) A(i, j) = rng.uniform(-1.0, 1.0);
+    p.body_form.inverse_mass.push_back(A * A.transpose() + Mat6::Identity());
+    p.body_form.inverse_mass.back() = 0.5 * (p.body_form.inverse_mass.back() + p.body_form.inverse_mass.back().transpose()).eval();
+  }
+  for (int c = 0; c < m; ++c) {
+    const int a = c % nb, b = c % 3 == 0 ? -1 : (c + 1) % nb;
+    Mat36 J0, J1;
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 6; ++j) {
+        J0(i, j) = rng.uniform(-1.0, 1.0);
+        J1(i, j) = rng.uniform(-1.0, 1.0);
+      }
+    p.body_form.body.push_back({a, b});
+    p.body_form.jacobian.push_back({J0, b >= 0 ? J1 : Mat36::Zero()});
+  }
+  p.q.resize(3 * m);
+  for (int i = 0; i < 3 * m; ++i) p.q(i) = rng.uniform(-1.0, 1.0);
+  p.mu.assign(static_cast<std::size_t>(m), 0.4);
+  return p;
+}
+
+// The world's problems are written in the global form and read back as the same body form and W: the
+// masses to 1e-12 relative (M is stored, the inverse is taken twice), the Jacobians and q exactly.
+TEST(FclibIo, BodyFormRoundTripThroughTheGlobalForm) {
+  Rng rng(5);
+  const FrictionContactProblem p = small_body_form(rng);
+  ASSERT_EQ(validate(p), ProblemStatus::kOk);
+  FclibGlobalProblem g;
+  ASSERT_EQ(body_form_to_global(p, g), FclibStatus::kOk);
+  const std::string path = temp_path("body_form");
+  ASSERT_EQ(write_fclib_global(path, g, "body form"), FclibStatus::kOk);
+  const FclibFile back = read_fclib(path);
+  std::remove(path.c_str());
+  ASSERT_EQ(back.status, FclibStatus::kOk) << to_string(back.status);
+  ASSERT_FALSE(back.problem.body_form.empty());
+  const BodyForm& F = back.problem.body_form;
+  ASSERT_EQ(F.bodies, p.body_form.bodies);
+  for (int k = 0; k < F.bodies; ++k) {
+    const Mat6& a = F.inverse_mass[static_cast<std::size_t>(k)];
+    const Mat6& b = p.body_form.inverse_mass[static_cast<std::size_t>(k)];
+    EXPECT_LE((a - b).cwiseAbs().maxCoeff(), 1e-12 * b.cwiseAbs().maxCoeff());
+  }
+  // The same bodies and blocks per contact (their order within a contact is the global form's row order).
+  for (int c = 0; c < p.contacts; ++c) {
+    const auto& bb = F.body[static_cast<std::size_t>(c)];
+    const auto& pb = p.body_form.body[static_cast<std::size_t>(c)];
+    const int swap = bb[0] == pb[0] ? 0 : 1;
+    ASSERT_EQ(bb[static_cast<std::size_t>(swap)], pb[0]) << c;
+    ASSERT_EQ(bb[static_cast<std::size_t>(1 - swap)], pb[1]) << c;
+    EXPECT_EQ(F.jacobian[static_cast<std::size_t>(c)][static_cast<std::size_t>(swap)], p.body_form.jacobian[static_cast<std::size_t>(c)][0]);
+    if (pb[1] >= 0) {
+      EXPECT_EQ(F.jacobian[static_cast<std::size_t>(c)][static_cast<std::size_t>(1 - swap)], p.body_form.jacobian[static_cast<std::size_t>(c)][1]);
+    }
+  }
+  EXPECT_EQ(back.problem.q, p.q);
+  // Its W (from the dense global_to_local) equals the body form's.
+  const Eigen::MatrixXd W = to_dense(to_block_sparse(p.body_form, p.contacts));
+  EXPECT_LE((to_dense(back.problem.W_blocks) - W).cwiseAbs().maxCoeff(), 1e-12 * W.cwiseAbs().maxCoeff());
+  // A problem without a body form has no global form.
+  FrictionContactProblem local;
+  local.contacts = p.contacts;
+  local.W_blocks = to_block_sparse(p.body_form, p.contacts);
+  local.q = p.q;
+  local.mu = p.mu;
+  EXPECT_EQ(body_form_to_global(local, g), FclibStatus::kWriteFailed);
+}
+
+// A global problem that is not a body form (M coupling two bodies, a contact on three bodies) keeps only
+// its local form.
+TEST(FclibIo, GlobalProblemsThatAreNotBodyFormsStayLocal) {
+  Rng rng(6);
+  const FrictionContactProblem p = small_body_form(rng);
+  FclibGlobalProblem g;
+  ASSERT_EQ(body_form_to_global(p, g), FclibStatus::kOk);
+  FrictionContactProblem out;
+  ASSERT_TRUE(global_to_body_form(g, out));
+  FclibGlobalProblem coupled = g;
+  coupled.M.coeffRef(0, 6) = 0.01;
+  coupled.M.coeffRef(6, 0) = 0.01;
+  EXPECT_FALSE(global_to_body_form(coupled, out));
+  FclibGlobalProblem three = g;
+  three.H.coeffRef(18, 0) = 1.0;   // contact 0 (bodies 0 and 1... or the wall) on body 3 as well
+  three.H.coeffRef(12, 0) = 1.0;
+  EXPECT_FALSE(global_to_body_form(three, out));
+}
+
+}  // namespace
+}  // namespace crush
