@@ -1,81 +1,11 @@
-// Scene file reader and writer. The key table below is the one place that says which keys exist, what
-// type each has and which values each accepts; the reader, the TOML/JSON writers and the "did you mean"
-// suggestions all walk it.
+// Scene file reader and writer. The key table below (make_keys) is the one place that says which keys exist,
+// what type each has, which values each accepts, its unit and its meaning; the reader, the TOML/JSON
+// writers, the "did you mean" suggestions and the documentation (`crushbench keys`, docs/scene_keys.md)
+// all walk it. The defaults are not here: they are the Scene struct's (solver/scene/scene.h).
 //
-// Value rules (why: a value outside them is a typo or makes no physical sense, so it is refused with
-// its key and value rather than silently clamped):
-//
-//   key                                 type            accepted
-//   name                                string          non-empty, one line
-//   seed                                integer         >= 0 (TOML integers are signed 64-bit)
-//   units                               string          "si" only (every key is in SI)
-//   include                             string          file only, top level, one level deep
-//   grain.shape                         enum            random_hull | cube | box
-//   grain.vertices                      integer         >= 4 (a solid needs four points)
-//   grain.half_axes                     [a, b, c]       each finite and > 0
-//   grain.size_m, grain.density         number          finite and > 0
-//   grain.size_spread                   number          in [0, 1) (a size factor 1 +- spread stays > 0)
-//   grain.count                         integer         >= 1
-//   grain.placement                     enum            centre | random | stack | explicit
-//   grain.positions                     [[x,y,z], ...]  each finite; at most grain.count entries;
-//                                                       placement "explicit" needs exactly grain.count
-//   grain.initial_velocity              [x, y, z]       finite
-//   grain.random_orientation            boolean
-//   container.bottom_plate, .cylinder   boolean
-//   container.cylinder_radius_m         number          finite and > 0
-//   container.friction_cylinder         number          finite and >= 0
-//   container.friction_plate            number          finite; < 0 means "use solver.friction"
-//   container.gravity                   [x, y, z]       finite (zero allowed)
-//   loading.mode                        enum            none | displacement | force
-//   loading.rate                        number          finite and >= 0 (m/s or N/s)
-//   loading.plate_mass_kg               number          finite and > 0
-//   loading.machine_stiffness           number          finite; <= 0 means a purely kinematic plate (N/m)
-//   loading.h0_m                        number          finite; <= 0 means "gap_m above the deposit"
-//   loading.gap_m                       number          finite and >= 0
-//   loading.force_offset_N              number          finite
-//   time.dt                             number          finite and > 0
-//   time.theta                          number          in [0.5, 1] (Moreau-Jean stability)
-//   time.max_time                       number          > 0 (inf allowed: no limit)
-//   time.max_steps                      integer         any; < 0 means no limit
-//   deposition.enabled                  boolean
-//   deposition.max_time                 number          finite and >= 0
-//   deposition.kinetic_energy_per_grain number          finite and >= 0
-//   deposition.settle_steps             integer         >= 1
-//   deposition.dt                       number          finite and >= 0 (0 = time.dt)
-//   deposition.gs_tolerance             number          finite and >= 0 (0 = solver.gs_tolerance)
-//   deposition.gs_max_iterations        integer         >= 0 (0 = solver.gs_max_iterations)
-//   breakage.enabled                    boolean
-//   breakage.rule                       string          one of breakage_rule_names()
-//   breakage.sigma_C/_T/_S, breakage.d0 number          finite and > 0
-//   breakage.weibull_m                  number          finite and > 0
-//   breakage.pf                         number          in (0, 1) (Weibull needs 0 < P_f < 1)
-//   breakage.beta                       number          finite and >= 0
-//   breakage.diameter                   enum            circumscribed (smallest enclosing sphere, the paper) | centroid
-//   breakage.lever                      enum            contact (x_contact - x_centre) | branch (centre to centre)
-//   breakage.min_volume_m3              number          finite and >= 0
-//   breakage.max_generation             integer         any; < 0 means no cap
-//   breakage.rigid_velocity_inheritance boolean
-//   stop.h_m, stop.force_N              number          finite; <= 0 means off
-//   stop.kinetic_energy_J               number          finite; <= 0 means off
-//   stop.first_break                    boolean
-//   stop.min_time                       number          finite and >= 0
-//   output.timeseries_every             integer         >= 1
-//   output.snapshot_h_m                 [numbers]       each finite and > 0
-//   output.snapshot_force_N             [numbers]       each finite and > 0
-//   output.vtk_every                    integer         >= 0 (0 = off)
-//   output.checkpoint_every             integer         >= 0 (0 = off)
-//   output.export_fclib                 boolean         the friction-contact problems to DIR/fclib/
-//   output.export_fclib_steps           [integers]      each >= 0 (empty: the last step only)
-//   solver.friction                     number          finite and >= 0
-//   solver.gs_tolerance                 number          finite and > 0
-//   solver.gs_max_iterations            integer         >= 1
-//   solver.contact_margin               number          finite and >= 0 (fraction of d)
-//   solver.brute_force_pairs            boolean
-//   solver.warm_start                   boolean
-//   solver.threads                      integer         >= 1
-//   solver.overlap_recovery             number          in [0, 1]
-//
-// Numbers accept TOML integers too (dt = 1 is 1.0); integer keys refuse floats (vertices = 30.0).
+// Value rules (why: a value outside them is a typo or makes no physical sense, so it is refused with its
+// key and value rather than silently clamped). Numbers accept TOML integers too (dt = 1 is 1.0); integer
+// keys refuse floats (vertices = 30.0).
 #include "app/io/scene_file.h"
 
 #include <algorithm>
@@ -182,19 +112,22 @@ enum class Range {
   kHalfOpenUnit,   // [0, 1)
 };
 
-const char* describe(Range r) {
+// The values a range accepts, in words (the documentation's "accepted" column).
+std::string accepted_values(Range r) {
   switch (r) {
-    case Range::kFinite: return "must be finite";
-    case Range::kPositive: return "must be finite and > 0";
-    case Range::kNonNegative: return "must be finite and >= 0";
-    case Range::kPositiveOrInf: return "must be > 0 (inf allowed)";
-    case Range::kTheta: return "must be in [0.5, 1]";
-    case Range::kOpenUnit: return "must be in (0, 1)";
-    case Range::kUnitInterval: return "must be in [0, 1]";
-    case Range::kHalfOpenUnit: return "must be in [0, 1)";
+    case Range::kFinite: return "finite";
+    case Range::kPositive: return "finite and > 0";
+    case Range::kNonNegative: return "finite and >= 0";
+    case Range::kPositiveOrInf: return "> 0 (inf allowed)";
+    case Range::kTheta: return "in [0.5, 1]";
+    case Range::kOpenUnit: return "in (0, 1)";
+    case Range::kUnitInterval: return "in [0, 1]";
+    case Range::kHalfOpenUnit: return "in [0, 1)";
   }
-  return "out of range";
+  return "?";
 }
+
+std::string describe(Range r) { return "must be " + accepted_values(r); }
 
 bool in_range(double v, Range r) {
   if (std::isnan(v)) return false;
@@ -261,8 +194,11 @@ Vec3 read_vec3(const toml::node& n, Range r, const Source& src, const std::strin
 // ---------------------------------------------------------------- the key table
 
 struct Key {
-  std::string name;  // dotted
-  std::string rule;  // one line, for documentation
+  std::string name;      // dotted
+  std::string type;      // for the documentation: number, integer, boolean, string, [x, y, z], ...
+  std::string accepted;  // the values the reader accepts, in words
+  std::string unit;      // SI unit; "-" for a pure number or a flag
+  std::string meaning;   // one line
   bool is_string = false;
   std::function<void(Scene&, const toml::node&, const Source&)> read;
   std::function<std::string(const Scene&)> to_toml;
@@ -271,23 +207,38 @@ struct Key {
 
 #define CRUSH_ACC(path) [](auto& s) -> auto& { return s.path; }
 
-template <class F>
-Key number_key(const char* name, F acc, Range r) {
-  Key k;
-  k.name = name;
-  k.rule = std::string("number, ") + describe(r);
-  const std::string key = name;
-  k.read = [acc, r, key](Scene& s, const toml::node& n, const Source& src) { acc(s) = read_number(n, r, src, key); };
-  k.to_toml = [acc](const Scene& s) { return toml_double(acc(s)); };
-  k.to_json = [acc](const Scene& s) { return json_double(acc(s)); };
+Key described(Key k, const char* type, std::string accepted, const char* unit, const char* meaning) {
+  k.type = type;
+  k.accepted = std::move(accepted);
+  k.unit = unit;
+  k.meaning = meaning;
   return k;
 }
 
 template <class F>
-Key integer_key(const char* name, F acc, std::int64_t lo, std::int64_t hi, const char* rule) {
+Key number_key(const char* name, F acc, Range r, const char* unit, const char* meaning) {
   Key k;
   k.name = name;
-  k.rule = std::string("integer, ") + rule;
+  const std::string key = name;
+  k.read = [acc, r, key](Scene& s, const toml::node& n, const Source& src) { acc(s) = read_number(n, r, src, key); };
+  k.to_toml = [acc](const Scene& s) { return toml_double(acc(s)); };
+  k.to_json = [acc](const Scene& s) { return json_double(acc(s)); };
+  return described(k, "number", accepted_values(r), unit, meaning);
+}
+
+std::string integer_range_text(std::int64_t lo, std::int64_t hi) {
+  const bool no_lo = lo == std::numeric_limits<std::int64_t>::min() || lo == INT_MIN;
+  const bool no_hi = hi == std::numeric_limits<std::int64_t>::max() || hi == INT_MAX;
+  if (no_lo && no_hi) return "any";
+  if (no_hi) return ">= " + std::to_string(lo);
+  if (no_lo) return "<= " + std::to_string(hi);
+  return "in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]";
+}
+
+template <class F>
+Key integer_key(const char* name, F acc, std::int64_t lo, std::int64_t hi, const char* unit, const char* meaning) {
+  Key k;
+  k.name = name;
   const std::string key = name;
   k.read = [acc, lo, hi, key](Scene& s, const toml::node& n, const Source& src) {
     using T = std::decay_t<decltype(acc(s))>;
@@ -295,14 +246,13 @@ Key integer_key(const char* name, F acc, std::int64_t lo, std::int64_t hi, const
   };
   k.to_toml = [acc](const Scene& s) { return std::to_string(acc(s)); };
   k.to_json = [acc](const Scene& s) { return nlohmann::json(acc(s)); };
-  return k;
+  return described(k, "integer", integer_range_text(lo, hi), unit, meaning);
 }
 
 template <class F>
-Key bool_key(const char* name, F acc) {
+Key bool_key(const char* name, F acc, const char* meaning) {
   Key k;
   k.name = name;
-  k.rule = "boolean";
   const std::string key = name;
   k.read = [acc, key](Scene& s, const toml::node& n, const Source& src) {
     const auto* b = n.as_boolean();
@@ -311,17 +261,16 @@ Key bool_key(const char* name, F acc) {
   };
   k.to_toml = [acc](const Scene& s) { return std::string(acc(s) ? "true" : "false"); };
   k.to_json = [acc](const Scene& s) { return nlohmann::json(static_cast<bool>(acc(s))); };
-  return k;
+  return described(k, "boolean", "true, false", "-", meaning);
 }
 
 template <class F, class E>
-Key enum_key(const char* name, F acc, std::vector<std::pair<std::string, E>> values) {
+Key enum_key(const char* name, F acc, std::vector<std::pair<std::string, E>> values, const char* meaning) {
   Key k;
   k.name = name;
   k.is_string = true;
   std::string list;
   for (const auto& [text, v] : values) list += (list.empty() ? "" : ", ") + ("\"" + text + "\"");
-  k.rule = "one of " + list;
   const std::string key = name;
   k.read = [acc, values, list, key](Scene& s, const toml::node& n, const Source& src) {
     const auto* str = n.as_string();
@@ -340,26 +289,24 @@ Key enum_key(const char* name, F acc, std::vector<std::pair<std::string, E>> val
   };
   k.to_toml = [name_of](const Scene& s) { return toml_string(name_of(s)); };
   k.to_json = [name_of](const Scene& s) { return nlohmann::json(name_of(s)); };
-  return k;
+  return described(k, "string", "one of " + list, "-", meaning);
 }
 
 template <class F>
-Key vec3_key(const char* name, F acc, Range r) {
+Key vec3_key(const char* name, F acc, Range r, const char* unit, const char* meaning) {
   Key k;
   k.name = name;
-  k.rule = std::string("[x, y, z], each ") + describe(r);
   const std::string key = name;
   k.read = [acc, r, key](Scene& s, const toml::node& n, const Source& src) { acc(s) = read_vec3(n, r, src, key); };
   k.to_toml = [acc](const Scene& s) { return toml_vec3(acc(s)); };
   k.to_json = [acc](const Scene& s) { return json_vec3(acc(s)); };
-  return k;
+  return described(k, "[x, y, z]", "each " + accepted_values(r), unit, meaning);
 }
 
 template <class F>
-Key number_list_key(const char* name, F acc, Range r) {
+Key number_list_key(const char* name, F acc, Range r, const char* unit, const char* meaning) {
   Key k;
   k.name = name;
-  k.rule = std::string("array of numbers, each ") + describe(r);
   const std::string key = name;
   k.read = [acc, r, key](Scene& s, const toml::node& n, const Source& src) {
     const auto* a = n.as_array();
@@ -383,7 +330,7 @@ Key number_list_key(const char* name, F acc, Range r) {
     for (double x : acc(s)) j.push_back(json_double(x));
     return j;
   };
-  return k;
+  return described(k, "array of numbers", "each " + accepted_values(r), unit, meaning);
 }
 
 std::vector<Key> make_keys() {
@@ -395,7 +342,6 @@ std::vector<Key> make_keys() {
   {
     Key k;
     k.name = "name";
-    k.rule = "string, non-empty";
     k.is_string = true;
     k.read = [](Scene& s, const toml::node& n, const Source& src) {
       const auto* str = n.as_string();
@@ -406,23 +352,22 @@ std::vector<Key> make_keys() {
     };
     k.to_toml = [](const Scene& s) { return toml_string(s.name); };
     k.to_json = [](const Scene& s) { return nlohmann::json(s.name); };
-    keys.push_back(k);
+    keys.push_back(described(k, "string", "non-empty, one line", "-", "the scene's name (in the outputs)"));
   }
   {
     Key k;
     k.name = "seed";
-    k.rule = "integer, >= 0";
     k.read = [](Scene& s, const toml::node& n, const Source& src) {
       s.seed = static_cast<std::uint64_t>(read_integer(n, 0, kMaxI64, src, "seed"));
     };
     k.to_toml = [](const Scene& s) { return std::to_string(s.seed); };
     k.to_json = [](const Scene& s) { return nlohmann::json(s.seed); };
-    keys.push_back(k);
+    keys.push_back(described(k, "integer", ">= 0 (TOML integers are signed 64-bit)", "-",
+                             "seed of the grain shapes and placement; the breakage draws use a stream derived from it"));
   }
   {
     Key k;
     k.name = "units";
-    k.rule = "string, \"si\" only";
     k.is_string = true;
     k.read = [](Scene&, const toml::node& n, const Source& src) {
       const auto* str = n.as_string();
@@ -432,28 +377,37 @@ std::vector<Key> make_keys() {
     };
     k.to_toml = [](const Scene&) { return std::string("\"si\""); };
     k.to_json = [](const Scene&) { return nlohmann::json("si"); };
-    keys.push_back(k);
+    keys.push_back(described(k, "string", "\"si\" only", "-", "the unit system: every key is in SI (m, kg, s, N, Pa)"));
   }
   // [grain]
   keys.push_back(enum_key("grain.shape", CRUSH_ACC(grain.shape),
                           std::vector<std::pair<std::string, GrainShape>>{{"random_hull", GrainShape::kRandomHull},
                                                                           {"cube", GrainShape::kCube},
-                                                                          {"box", GrainShape::kBox}}));
-  keys.push_back(integer_key("grain.vertices", CRUSH_ACC(grain.vertices), 4, INT_MAX, ">= 4"));
-  keys.push_back(vec3_key("grain.half_axes", CRUSH_ACC(grain.half_axes), Range::kPositive));
-  keys.push_back(number_key("grain.size_m", CRUSH_ACC(grain.size_m), Range::kPositive));
-  keys.push_back(number_key("grain.size_spread", CRUSH_ACC(grain.size_spread), Range::kHalfOpenUnit));
-  keys.push_back(number_key("grain.density", CRUSH_ACC(grain.density), Range::kPositive));
-  keys.push_back(integer_key("grain.count", CRUSH_ACC(grain.count), 1, INT_MAX, ">= 1"));
+                                                                          {"box", GrainShape::kBox}},
+                          "random_hull: the hull of grain.vertices points area-uniform on an ellipsoid (the paper); "
+                          "cube: edge 2 size_m; box: half-extents half_axes size_m (verification scenes)"));
+  keys.push_back(integer_key("grain.vertices", CRUSH_ACC(grain.vertices), 4, INT_MAX, "-",
+                             "points on the ellipsoid of a random_hull grain (a solid needs four; the paper gives "
+                             "none, 30 is measured: README)"));
+  keys.push_back(vec3_key("grain.half_axes", CRUSH_ACC(grain.half_axes), Range::kPositive, "size_m",
+                          "ellipsoid half-axes (random_hull) or box half-extents (box), as multiples of grain.size_m"));
+  keys.push_back(number_key("grain.size_m", CRUSH_ACC(grain.size_m), Range::kPositive, "m",
+                            "generating radius r_p of a grain (cube: half the edge)"));
+  keys.push_back(number_key("grain.size_spread", CRUSH_ACC(grain.size_spread), Range::kHalfOpenUnit, "-",
+                            "relative uniform spread of size_m per grain: size_m (1 +- spread); 0: all alike"));
+  keys.push_back(number_key("grain.density", CRUSH_ACC(grain.density), Range::kPositive, "kg/m^3", "grain density"));
+  keys.push_back(integer_key("grain.count", CRUSH_ACC(grain.count), 1, INT_MAX, "-", "number of grains"));
   keys.push_back(enum_key("grain.placement", CRUSH_ACC(grain.placement),
                           std::vector<std::pair<std::string, Placement>>{{"centre", Placement::kCentre},
                                                                          {"random", Placement::kRandom},
                                                                          {"stack", Placement::kStack},
-                                                                         {"explicit", Placement::kExplicit}}));
+                                                                         {"explicit", Placement::kExplicit}},
+                          "centre: on the axis, each a small drop above the one below; random: uniform in the "
+                          "cylinder, bounding spheres apart; stack: a touching column on the axis; explicit: "
+                          "grain.positions"));
   {
     Key k;
     k.name = "grain.positions";
-    k.rule = "array of [x, y, z], each finite";
     k.read = [](Scene& s, const toml::node& n, const Source& src) {
       const auto* a = n.as_array();
       if (!a) fail_value(src, "grain.positions", n, "expected an array of [x, y, z] arrays");
@@ -482,52 +436,78 @@ std::vector<Key> make_keys() {
       for (const Vec3& p : s.grain.positions) j.push_back(json_vec3(p));
       return j;
     };
-    keys.push_back(k);
+    keys.push_back(described(k, "array of [x, y, z]",
+                             "each finite; at most grain.count entries; placement \"explicit\" needs exactly grain.count",
+                             "m", "grain centres: the first grains are put there, whatever the placement"));
   }
-  keys.push_back(vec3_key("grain.initial_velocity", CRUSH_ACC(grain.initial_velocity), Range::kFinite));
-  keys.push_back(bool_key("grain.random_orientation", CRUSH_ACC(grain.random_orientation)));
+  keys.push_back(vec3_key("grain.initial_velocity", CRUSH_ACC(grain.initial_velocity), Range::kFinite, "m/s",
+                          "initial velocity of every grain"));
+  keys.push_back(bool_key("grain.random_orientation", CRUSH_ACC(grain.random_orientation),
+                          "random_hull grains start in a uniformly random orientation"));
   // [container]
-  keys.push_back(bool_key("container.bottom_plate", CRUSH_ACC(container.bottom_plate)));
-  keys.push_back(bool_key("container.cylinder", CRUSH_ACC(container.cylinder)));
-  keys.push_back(number_key("container.cylinder_radius_m", CRUSH_ACC(container.cylinder_radius_m), Range::kPositive));
-  keys.push_back(number_key("container.friction_cylinder", CRUSH_ACC(container.friction_cylinder), Range::kNonNegative));
-  keys.push_back(number_key("container.friction_plate", CRUSH_ACC(container.friction_plate), Range::kFinite));
-  keys.push_back(vec3_key("container.gravity", CRUSH_ACC(container.gravity), Range::kFinite));
+  keys.push_back(bool_key("container.bottom_plate", CRUSH_ACC(container.bottom_plate), "a fixed bottom plate at z = 0"));
+  keys.push_back(bool_key("container.cylinder", CRUSH_ACC(container.cylinder), "a cylindrical side wall about the z axis"));
+  keys.push_back(number_key("container.cylinder_radius_m", CRUSH_ACC(container.cylinder_radius_m), Range::kPositive, "m",
+                            "radius of the cylinder (single grain 0.125, packed bed 0.175)"));
+  keys.push_back(number_key("container.friction_cylinder", CRUSH_ACC(container.friction_cylinder),
+                            Range::kNonNegative, "-", "grain-cylinder Coulomb friction (the paper: 0)"));
+  keys.push_back(number_key("container.friction_plate", CRUSH_ACC(container.friction_plate), Range::kFinite, "-",
+                            "grain-plate Coulomb friction; < 0: solver.friction (the paper gives none)"));
+  keys.push_back(vec3_key("container.gravity", CRUSH_ACC(container.gravity), Range::kFinite, "m/s^2",
+                          "gravitational acceleration (zero allowed; tilted for the incline scenes)"));
   // [loading]
   keys.push_back(enum_key("loading.mode", CRUSH_ACC(loading.mode),
                           std::vector<std::pair<std::string, LoadingMode>>{{"none", LoadingMode::kNone},
                                                                            {"displacement", LoadingMode::kDisplacement},
-                                                                           {"force", LoadingMode::kForce}}));
-  keys.push_back(number_key("loading.rate", CRUSH_ACC(loading.rate), Range::kNonNegative));
-  keys.push_back(number_key("loading.plate_mass_kg", CRUSH_ACC(loading.plate_mass_kg), Range::kPositive));
-  keys.push_back(number_key("loading.machine_stiffness", CRUSH_ACC(loading.machine_stiffness), Range::kFinite));
-  keys.push_back(number_key("loading.h0_m", CRUSH_ACC(loading.h0_m), Range::kFinite));
-  keys.push_back(number_key("loading.gap_m", CRUSH_ACC(loading.gap_m), Range::kNonNegative));
-  keys.push_back(number_key("loading.force_offset_N", CRUSH_ACC(loading.force_offset_N), Range::kFinite));
+                                                                           {"force", LoadingMode::kForce}},
+                          "none: no top plate; displacement: the plate's target descends at loading.rate; force: "
+                          "the load on the plate ramps at loading.rate"));
+  keys.push_back(number_key("loading.rate", CRUSH_ACC(loading.rate), Range::kNonNegative, "m/s or N/s",
+                            "downward speed of the target (displacement) or load rate (force; the paper: 1.2e3 N/s)"));
+  keys.push_back(number_key("loading.plate_mass_kg", CRUSH_ACC(loading.plate_mass_kg), Range::kPositive, "kg",
+                            "mass of the top plate: the dynamic plate of force control, the servo of displacement "
+                            "control (it sets the Gauss-Seidel convergence rate, scene.h)"));
+  keys.push_back(number_key("loading.machine_stiffness", CRUSH_ACC(loading.machine_stiffness), Range::kFinite, "N/m",
+                            "stiffness of the loading machine between the prescribed displacement and the plate "
+                            "(critically damped); <= 0: a purely kinematic plate"));
+  keys.push_back(number_key("loading.h0_m", CRUSH_ACC(loading.h0_m), Range::kFinite, "m",
+                            "start height of the top plate above the bottom; <= 0: loading.gap_m above the deposit"));
+  keys.push_back(number_key("loading.gap_m", CRUSH_ACC(loading.gap_m), Range::kNonNegative, "m",
+                            "start gap between the deposit's top and the plate (when loading.h0_m <= 0)"));
+  keys.push_back(number_key("loading.force_offset_N", CRUSH_ACC(loading.force_offset_N), Range::kFinite, "N",
+                            "load at the start of force control"));
   // [time]
-  keys.push_back(number_key("time.dt", CRUSH_ACC(time.dt), Range::kPositive));
-  keys.push_back(number_key("time.theta", CRUSH_ACC(time.theta), Range::kTheta));
-  keys.push_back(number_key("time.max_time", CRUSH_ACC(time.max_time), Range::kPositiveOrInf));
-  keys.push_back(integer_key("time.max_steps", CRUSH_ACC(time.max_steps), kAnyInt, kMaxI64, "< 0 = no limit"));
+  keys.push_back(number_key("time.dt", CRUSH_ACC(time.dt), Range::kPositive, "s", "time step (Table I)"));
+  keys.push_back(number_key("time.theta", CRUSH_ACC(time.theta), Range::kTheta, "-",
+                            "Moreau-Jean theta (stable in [0.5, 1]; with theta < 1 an impact penetrates by "
+                            "(1 - theta) dt |u_n|)"));
+  keys.push_back(number_key("time.max_time", CRUSH_ACC(time.max_time), Range::kPositiveOrInf, "s",
+                            "simulated time after the deposition at which the run stops (a safety stop)"));
+  keys.push_back(integer_key("time.max_steps", CRUSH_ACC(time.max_steps), kAnyInt, kMaxI64, "-",
+                             "steps (deposition included) after which the run stops; < 0: no limit"));
   // [deposition]
-  keys.push_back(bool_key("deposition.enabled", CRUSH_ACC(deposition.enabled)));
-  keys.push_back(number_key("deposition.max_time", CRUSH_ACC(deposition.max_time), Range::kNonNegative));
+  keys.push_back(bool_key("deposition.enabled", CRUSH_ACC(deposition.enabled),
+                          "pour the grains under gravity until they settle, then load"));
+  keys.push_back(number_key("deposition.max_time", CRUSH_ACC(deposition.max_time), Range::kNonNegative, "s",
+                            "simulated time at which the pour ends at the latest"));
   keys.push_back(number_key("deposition.kinetic_energy_per_grain", CRUSH_ACC(deposition.kinetic_energy_per_grain),
-                            Range::kNonNegative));
-  keys.push_back(integer_key("deposition.settle_steps", CRUSH_ACC(deposition.settle_steps), 1, INT_MAX, ">= 1"));
-  keys.push_back(number_key("deposition.dt", CRUSH_ACC(deposition.dt), Range::kNonNegative));
-  keys.push_back(number_key("deposition.gs_tolerance", CRUSH_ACC(deposition.gs_tolerance), Range::kNonNegative));
-  keys.push_back(integer_key("deposition.gs_max_iterations", CRUSH_ACC(deposition.gs_max_iterations), 0, INT_MAX,
-                             ">= 0 (0 = solver.gs_max_iterations)"));
+                            Range::kNonNegative, "J", "the grains have settled when their mean kinetic energy is below this"));
+  keys.push_back(integer_key("deposition.settle_steps", CRUSH_ACC(deposition.settle_steps), 1, INT_MAX, "-",
+                             "consecutive settled steps that end the pour"));
+  keys.push_back(number_key("deposition.dt", CRUSH_ACC(deposition.dt), Range::kNonNegative, "s",
+                            "time step of the pour; 0: time.dt"));
+  keys.push_back(number_key("deposition.gs_tolerance", CRUSH_ACC(deposition.gs_tolerance), Range::kNonNegative, "-",
+                            "Gauss-Seidel tolerance of the pour; 0: solver.gs_tolerance"));
+  keys.push_back(integer_key("deposition.gs_max_iterations", CRUSH_ACC(deposition.gs_max_iterations), 0, INT_MAX, "-",
+                             "Gauss-Seidel sweep cap of the pour; 0: solver.gs_max_iterations"));
   // [breakage]
-  keys.push_back(bool_key("breakage.enabled", CRUSH_ACC(breakage.enabled)));
+  keys.push_back(bool_key("breakage.enabled", CRUSH_ACC(breakage.enabled), "grains break, by breakage.rule"));
   {
     Key k;
     k.name = "breakage.rule";
     k.is_string = true;
     std::string list;
     for (const std::string& r : breakage_rule_names()) list += (list.empty() ? "" : ", ") + r;
-    k.rule = "string, one of: " + list;
     k.read = [list](Scene& s, const toml::node& n, const Source& src) {
       const auto* str = n.as_string();
       if (!str) fail_value(src, "breakage.rule", n, "expected a string (rules: " + list + ")");
@@ -538,43 +518,66 @@ std::vector<Key> make_keys() {
     };
     k.to_toml = [](const Scene& s) { return toml_string(s.breakage.rule); };
     k.to_json = [](const Scene& s) { return nlohmann::json(s.breakage.rule); };
-    keys.push_back(k);
+    keys.push_back(described(k, "string", "one of: " + list, "-",
+                             "the rule that decides whether and how a grain breaks (solver/breakage/breakage_rule.h)"));
   }
-  keys.push_back(number_key("breakage.sigma_C", CRUSH_ACC(breakage.sigma_C), Range::kPositive));
-  keys.push_back(number_key("breakage.sigma_T", CRUSH_ACC(breakage.sigma_T), Range::kPositive));
-  keys.push_back(number_key("breakage.sigma_S", CRUSH_ACC(breakage.sigma_S), Range::kPositive));
-  keys.push_back(number_key("breakage.d0", CRUSH_ACC(breakage.d0), Range::kPositive));
-  keys.push_back(number_key("breakage.weibull_m", CRUSH_ACC(breakage.weibull_m), Range::kPositive));
-  keys.push_back(number_key("breakage.pf", CRUSH_ACC(breakage.pf), Range::kOpenUnit));
-  keys.push_back(number_key("breakage.beta", CRUSH_ACC(breakage.beta), Range::kNonNegative));
+  keys.push_back(number_key("breakage.sigma_C", CRUSH_ACC(breakage.sigma_C), Range::kPositive, "Pa",
+                            "compressive strength sigma_C (Table I)"));
+  keys.push_back(number_key("breakage.sigma_T", CRUSH_ACC(breakage.sigma_T), Range::kPositive, "Pa",
+                            "tensile strength sigma_T (Table I)"));
+  keys.push_back(number_key("breakage.sigma_S", CRUSH_ACC(breakage.sigma_S), Range::kPositive, "Pa",
+                            "shear strength sigma_S (the paper's shear line read as sigma_S = sigma_T)"));
+  keys.push_back(number_key("breakage.d0", CRUSH_ACC(breakage.d0), Range::kPositive, "m",
+                            "Weibull reference diameter d0, Eq. (4)"));
+  keys.push_back(number_key("breakage.weibull_m", CRUSH_ACC(breakage.weibull_m), Range::kPositive, "-",
+                            "Weibull modulus m, Eq. (4)"));
+  keys.push_back(number_key("breakage.pf", CRUSH_ACC(breakage.pf), Range::kOpenUnit, "-",
+                            "failure probability P_f at which Eq. (3) is inverted for a grain's strength"));
+  keys.push_back(number_key("breakage.beta", CRUSH_ACC(breakage.beta), Range::kNonNegative, "-",
+                            "split-plane exponent: n_p = lambda^beta n_sigma + (1 - lambda^beta) n_long"));
   keys.push_back(enum_key("breakage.diameter", CRUSH_ACC(breakage.diameter),
-                          std::vector<std::pair<std::string, GrainDiameter>>{
-                              {"circumscribed", GrainDiameter::kCircumscribed}, {"centroid", GrainDiameter::kCentroid}}));
+                          std::vector<std::pair<std::string, DiameterMeasure>>{
+                              {"circumscribed", DiameterMeasure::kCircumscribed}, {"centroid", DiameterMeasure::kCentroid}},
+                          "d of the Weibull scaling: circumscribed (smallest enclosing sphere, the paper) or "
+                          "centroid (2 max |v - centroid|, kept to measure the choice)"));
   keys.push_back(enum_key("breakage.lever", CRUSH_ACC(breakage.lever),
                           std::vector<std::pair<std::string, StressLever>>{{"contact", StressLever::kContact},
-                                                                           {"branch", StressLever::kBranch}}));
-  keys.push_back(number_key("breakage.min_volume_m3", CRUSH_ACC(breakage.min_volume_m3), Range::kNonNegative));
-  keys.push_back(integer_key("breakage.max_generation", CRUSH_ACC(breakage.max_generation), INT_MIN, INT_MAX,
-                             "< 0 = no cap"));
-  keys.push_back(bool_key("breakage.rigid_velocity_inheritance", CRUSH_ACC(breakage.rigid_velocity_inheritance)));
+                                                                           {"branch", StressLever::kBranch}},
+                          "lever arm of a contact in the grain stress Eq. (2): contact (x_contact - x_centre) or "
+                          "branch (centre to centre, the mirror image at a plate)"));
+  keys.push_back(number_key("breakage.min_volume_m3", CRUSH_ACC(breakage.min_volume_m3), Range::kNonNegative, "m^3",
+                            "a split that would leave a part smaller than this is refused (and named)"));
+  keys.push_back(integer_key("breakage.max_generation", CRUSH_ACC(breakage.max_generation), INT_MIN, INT_MAX, "-",
+                             "grains with more fractures than this are removed (packed bed: 10); < 0: no cap"));
+  keys.push_back(bool_key("breakage.rigid_velocity_inheritance", CRUSH_ACC(breakage.rigid_velocity_inheritance),
+                          "the parts of a split move with the parent's rigid motion; false: both keep its v and "
+                          "omega (the paper)"));
   // [stop]
-  keys.push_back(number_key("stop.h_m", CRUSH_ACC(stop.h_m), Range::kFinite));
-  keys.push_back(number_key("stop.force_N", CRUSH_ACC(stop.force_N), Range::kFinite));
-  keys.push_back(bool_key("stop.first_break", CRUSH_ACC(stop.first_break)));
-  keys.push_back(number_key("stop.kinetic_energy_J", CRUSH_ACC(stop.kinetic_energy_J), Range::kFinite));
-  keys.push_back(number_key("stop.min_time", CRUSH_ACC(stop.min_time), Range::kNonNegative));
+  keys.push_back(number_key("stop.h_m", CRUSH_ACC(stop.h_m), Range::kFinite, "m",
+                            "stop when the plate height falls to this (single grain); <= 0: off"));
+  keys.push_back(number_key("stop.force_N", CRUSH_ACC(stop.force_N), Range::kFinite, "N",
+                            "stop when the applied load of force control reaches this (packed bed); <= 0: off"));
+  keys.push_back(bool_key("stop.first_break", CRUSH_ACC(stop.first_break), "stop at the first fracture"));
+  keys.push_back(number_key("stop.kinetic_energy_J", CRUSH_ACC(stop.kinetic_energy_J), Range::kFinite, "J",
+                            "stop when the total kinetic energy falls below this, after stop.min_time; <= 0: off"));
+  keys.push_back(number_key("stop.min_time", CRUSH_ACC(stop.min_time), Range::kNonNegative, "s",
+                            "time after the start of loading before stop.kinetic_energy_J is checked"));
   // [output]
-  keys.push_back(integer_key("output.timeseries_every", CRUSH_ACC(output.timeseries_every), 1, INT_MAX, ">= 1"));
-  keys.push_back(number_list_key("output.snapshot_h_m", CRUSH_ACC(output.snapshot_h_m), Range::kPositive));
-  keys.push_back(number_list_key("output.snapshot_force_N", CRUSH_ACC(output.snapshot_force_N), Range::kPositive));
-  keys.push_back(integer_key("output.vtk_every", CRUSH_ACC(output.vtk_every), 0, INT_MAX, ">= 0 (0 = off)"));
-  keys.push_back(integer_key("output.checkpoint_every", CRUSH_ACC(output.checkpoint_every), 0, INT_MAX,
-                             ">= 0 (0 = off)"));
-  keys.push_back(bool_key("output.export_fclib", CRUSH_ACC(output.export_fclib)));
+  keys.push_back(integer_key("output.timeseries_every", CRUSH_ACC(output.timeseries_every), 1, INT_MAX, "steps",
+                             "steps between rows of timeseries.csv"));
+  keys.push_back(number_list_key("output.snapshot_h_m", CRUSH_ACC(output.snapshot_h_m), Range::kPositive, "m",
+                                 "plate heights at which fragments_/contacts_ snapshots are taken"));
+  keys.push_back(number_list_key("output.snapshot_force_N", CRUSH_ACC(output.snapshot_force_N), Range::kPositive, "N",
+                                 "loads at which fragments_/contacts_ snapshots are taken"));
+  keys.push_back(integer_key("output.vtk_every", CRUSH_ACC(output.vtk_every), 0, INT_MAX, "steps",
+                             "steps between ParaView frames; 0: off"));
+  keys.push_back(integer_key("output.checkpoint_every", CRUSH_ACC(output.checkpoint_every), 0, INT_MAX, "steps",
+                             "steps between checkpoints; 0: off"));
+  keys.push_back(bool_key("output.export_fclib", CRUSH_ACC(output.export_fclib),
+                          "write the friction-contact problems of output.export_fclib_steps to DIR/fclib/"));
   {
     Key k;
     k.name = "output.export_fclib_steps";
-    k.rule = "array of integers, each >= 0";
     k.read = [](Scene& s, const toml::node& n, const Source& src) {
       const auto* a = n.as_array();
       if (!a) fail_value(src, "output.export_fclib_steps", n, "expected an array of integers");
@@ -594,17 +597,28 @@ std::vector<Key> make_keys() {
       return t + "]";
     };
     k.to_json = [](const Scene& s) { return nlohmann::json(s.output.export_fclib_steps); };
-    keys.push_back(k);
+    keys.push_back(described(k, "array of integers", "each >= 0", "-",
+                             "steps whose friction-contact problem is exported; empty: the last step"));
   }
   // [solver]
-  keys.push_back(number_key("solver.friction", CRUSH_ACC(solver.friction), Range::kNonNegative));
-  keys.push_back(number_key("solver.gs_tolerance", CRUSH_ACC(solver.gs_tolerance), Range::kPositive));
-  keys.push_back(integer_key("solver.gs_max_iterations", CRUSH_ACC(solver.gs_max_iterations), 1, INT_MAX, ">= 1"));
-  keys.push_back(number_key("solver.contact_margin", CRUSH_ACC(solver.contact_margin), Range::kNonNegative));
-  keys.push_back(bool_key("solver.brute_force_pairs", CRUSH_ACC(solver.brute_force_pairs)));
-  keys.push_back(bool_key("solver.warm_start", CRUSH_ACC(solver.warm_start)));
-  keys.push_back(integer_key("solver.threads", CRUSH_ACC(solver.threads), 1, INT_MAX, ">= 1"));
-  keys.push_back(number_key("solver.overlap_recovery", CRUSH_ACC(solver.overlap_recovery), Range::kUnitInterval));
+  keys.push_back(number_key("solver.friction", CRUSH_ACC(solver.friction), Range::kNonNegative, "-",
+                            "grain-grain Coulomb friction mu (single grain 0.3, packed bed 0.4)"));
+  keys.push_back(number_key("solver.gs_tolerance", CRUSH_ACC(solver.gs_tolerance), Range::kPositive, "-",
+                            "Gauss-Seidel stop: the friction-contact residual relative to the impulses"));
+  keys.push_back(integer_key("solver.gs_max_iterations", CRUSH_ACC(solver.gs_max_iterations), 1, INT_MAX, "-",
+                             "Gauss-Seidel sweeps per step at most (steps that reach it are counted, not hidden)"));
+  keys.push_back(number_key("solver.contact_margin", CRUSH_ACC(solver.contact_margin), Range::kNonNegative,
+                            "fraction of d",
+                            "a contact point enters the problem when its gap is below this fraction of the smaller "
+                            "grain's diameter"));
+  keys.push_back(bool_key("solver.brute_force_pairs", CRUSH_ACC(solver.brute_force_pairs),
+                          "test all pairs instead of the broad phase (a handful of grains)"));
+  keys.push_back(bool_key("solver.warm_start", CRUSH_ACC(solver.warm_start),
+                          "start from the last step's impulses and common planes of persistent contacts"));
+  keys.push_back(integer_key("solver.threads", CRUSH_ACC(solver.threads), 1, INT_MAX, "-",
+                             "OpenMP threads of the contact detection (results identical)"));
+  keys.push_back(number_key("solver.overlap_recovery", CRUSH_ACC(solver.overlap_recovery), Range::kUnitInterval, "-",
+                            "fraction of an existing overlap removed per step; 0: held, not pushed out"));
   return keys;
 }
 
@@ -818,9 +832,40 @@ nlohmann::json scene_to_json(const Scene& scene) {
 }
 
 std::vector<SceneKeyDoc> scene_keys() {
+  const Scene defaults;
   std::vector<SceneKeyDoc> out;
-  for (const Key& k : all_keys()) out.push_back({k.name, k.rule});
+  for (const Key& k : all_keys()) out.push_back({k.name, k.type, k.to_toml(defaults), k.accepted, k.unit, k.meaning});
   return out;
+}
+
+std::string scene_keys_markdown() {
+  // A table cell: '|' would end it.
+  const auto cell = [](const std::string& text) {
+    std::string out;
+    for (char c : text) out += c == '|' ? std::string("\\|") : std::string(1, c);
+    return out;
+  };
+  std::string md =
+      "# Scene keys\n\n"
+      "Every key of a scene file, generated by `crushbench keys` from the key table of `app/io/scene_file.cpp` "
+      "(the defaults are those of `solver/scene/scene.h`); a unit test keeps this file equal to that output. "
+      "A scene file (TOML) says only what differs from the defaults; a top-level `include = \"base.toml\"` "
+      "(relative to the including file, one level deep) starts from another scene, and `--set key=value` "
+      "overrides a key with a TOML literal. A value outside its accepted range is refused with one line naming "
+      "the key and the value (exit code 2).\n";
+  std::string section = "-";
+  for (const SceneKeyDoc& k : scene_keys()) {
+    const auto dot = k.key.find('.');
+    const std::string sec = dot == std::string::npos ? "" : k.key.substr(0, dot);
+    if (sec != section) {
+      md += "\n## " + (sec.empty() ? std::string("Top level") : "[" + sec + "]") + "\n\n";
+      md += "| key | type | default | accepted | unit | meaning |\n| --- | --- | --- | --- | --- | --- |\n";
+      section = sec;
+    }
+    md += "| `" + k.key + "` | " + cell(k.type) + " | `" + cell(k.default_value) + "` | " + cell(k.accepted) + " | " +
+          cell(k.unit) + " | " + cell(k.meaning) + " |\n";
+  }
+  return md;
 }
 
 }  // namespace crush::io

@@ -8,8 +8,8 @@
 //   -> `--seed N`.
 // Every error is ONE line naming the source, the key and the offending value, e.g.
 //   scene data/x.toml: key 'time.dt' = -0.001: must be > 0
-// and is thrown as SceneError (the command line maps it to exit code 2). The per-key rules are the table
-// at the top of scene_file.cpp.
+// and is thrown as SceneError (the command line maps it to exit code 2). The per-key rules are the key
+// table of scene_file.cpp (`crushbench keys` prints it; docs/scene_keys.md).
 #pragma once
 
 #include <stdexcept>
@@ -52,12 +52,19 @@ std::string scene_to_toml(const Scene& scene);
 // The same keys as JSON (nested objects per table). Non-finite doubles become null (JSON has none).
 nlohmann::json scene_to_json(const Scene& scene);
 
-// Every accepted dotted key ("grain.vertices", ...), in table order, and the one-line rule of each.
+// Every accepted dotted key ("grain.vertices", ...), in table order, as the documentation shows it.
 struct SceneKeyDoc {
   std::string key;
-  std::string rule;
+  std::string type;           // number, integer, boolean, string, [x, y, z], array of ...
+  std::string default_value;  // the Scene default as TOML
+  std::string accepted;       // the values the reader accepts
+  std::string unit;           // SI unit, "-" for a pure number or a flag
+  std::string meaning;        // one line
 };
 std::vector<SceneKeyDoc> scene_keys();
+// The key reference as Markdown (one table per scene table): what `crushbench keys` prints and
+// docs/scene_keys.md holds.
+std::string scene_keys_markdown();
 
 // Levenshtein distance (for "did you mean" suggestions).
 int edit_distance(const std::string& a, const std::string& b);

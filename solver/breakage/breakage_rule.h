@@ -25,6 +25,7 @@
 #include <vector>
 
 #include "solver/breakage/breakage_status.h"
+#include "solver/breakage/diameter_measure.h"
 #include "solver/breakage/failure_criterion.h"
 #include "solver/breakage/grain_stress.h"
 #include "solver/breakage/split_plane.h"
@@ -35,17 +36,14 @@
 
 namespace crush {
 
-// Which diameter d enters the Weibull scaling of the criterion.
-enum class DiameterMeasure {
-  kCircumscribed,  // the smallest enclosing sphere of the vertices: the paper's "circumscribed sphere"
-  kCentroid,       // 2 max |v - centroid|: larger by ~10-15% for random grains (kept to measure the choice)
-};
-const char* to_string(DiameterMeasure m);
+// The grain's d in the measure the rule uses.
 double grain_diameter(const GrainMeasures& g, DiameterMeasure m);
 
+// A rule's parameters. No physical defaults here (kUnset, see solver/common/types.h): the scene holds them
+// and breakage_params(scene) (solver/scene/scene_mapping.h) fills this struct.
 struct BreakageParams {
-  StrengthParams strength;  // sigma_C, sigma_T, sigma_S, d0, m, P_f (Table I defaults, simulation units)
-  double beta = 1.0;        // split-plane exponent (paper: 1); >= 0
+  StrengthParams strength;  // sigma_C, sigma_T, sigma_S, d0, weibull_m, P_f
+  double beta = kUnset;     // split-plane exponent (paper: 1); >= 0
   DiameterMeasure diameter = DiameterMeasure::kCircumscribed;
 };
 
@@ -89,11 +87,10 @@ struct MadeRule {
   std::unique_ptr<BreakageRule> rule;           // null unless status == kOk
 };
 
-inline constexpr const char* kDefaultBreakageRule = "paper";
-
 // The rule of that name with those parameters; kUnknownRule for a name not in breakage_rule_names(),
-// or the first invalid parameter (validate(StrengthParams), kInvalidBeta).
-MadeRule make_breakage_rule(const std::string& name, const BreakageParams& params = {});
+// or the first invalid parameter (validate(StrengthParams), kInvalidBeta). The parameters have no
+// defaults: BreakageParams{} is refused (kInvalidStrength) by every rule that reads them.
+MadeRule make_breakage_rule(const std::string& name, const BreakageParams& params);
 
 // All registered names, in list order.
 std::vector<std::string> breakage_rule_names();

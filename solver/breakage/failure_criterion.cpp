@@ -37,7 +37,7 @@ BreakageStatus validate(const StrengthParams& p, bool check_pf) {
   if (!positive_finite(p.sigma_C) || !positive_finite(p.sigma_T) || !positive_finite(p.sigma_S))
     return BreakageStatus::kInvalidStrength;
   if (!positive_finite(p.d0)) return BreakageStatus::kInvalidReferenceDiameter;
-  if (!positive_finite(p.m)) return BreakageStatus::kInvalidModulus;
+  if (!positive_finite(p.weibull_m)) return BreakageStatus::kInvalidModulus;
   if (check_pf && !valid_probability(p.pf)) return BreakageStatus::kInvalidProbability;
   return BreakageStatus::kOk;
 }
@@ -80,7 +80,7 @@ FailureResult evaluate_failure(const Vec3& s, double diameter, const StrengthPar
   const double sigma1 = s[0], sigma3 = s[2];
 
   // One Weibull factor for all three strengths (same d, m, P_f): Eq. (4) with sigma0 = 1.
-  const WeibullValue factor = critical_stress(1.0, diameter, p.d0, p.m, p.pf);
+  const WeibullValue factor = critical_stress(1.0, diameter, p.d0, p.weibull_m, p.pf);
   if (factor.status != BreakageStatus::kOk) {
     r.status = factor.status;
     return r;

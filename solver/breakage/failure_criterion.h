@@ -39,15 +39,17 @@ namespace crush {
 enum class FailureMode : std::uint8_t { kNone = 0, kCompression, kTension, kShear };
 const char* to_string(FailureMode m);
 
-// Strengths and Weibull parameters. Defaults: Table I of the paper in simulation units (stress unit
-// 612.5 Pa, length unit 0.025 m): sigma_C = 20 MPa, sigma_T = 10 MPa, d0 = 0.05 m, m = 3, P_f = 0.6.
+// Strengths and Weibull parameters, in any consistent units (stress of sigma_*, length of d0 and d). No
+// defaults here (kUnset, see solver/common/types.h): the scene holds Table I in SI (solver/scene/scene.h)
+// and breakage_params(scene) (solver/scene/scene_mapping.h) fills this struct; StrengthParams{} fails
+// validate() with kInvalidStrength.
 struct StrengthParams {
-  double sigma_C = 32000.0;  // compressive strength sigma_C (> 0)
-  double sigma_T = 16000.0;  // tensile strength sigma_T (> 0)
-  double sigma_S = 16000.0;  // shear strength sigma_S (> 0); physics.md: sigma_S = sigma_T
-  double d0 = 2.0;           // Weibull reference diameter (> 0), same length unit as d
-  double m = 3.0;            // Weibull modulus (> 0). Nothing here assumes m = 3.
-  double pf = 0.6;           // failure probability P_f in (0, 1) used to invert Eq. (3)
+  double sigma_C = kUnset;    // compressive strength sigma_C (> 0)
+  double sigma_T = kUnset;    // tensile strength sigma_T (> 0)
+  double sigma_S = kUnset;    // shear strength sigma_S (> 0); the scene's default sigma_S = sigma_T
+  double d0 = kUnset;         // Weibull reference diameter (> 0), same length unit as d
+  double weibull_m = kUnset;  // Weibull modulus m (> 0). Nothing here assumes m = 3.
+  double pf = kUnset;         // failure probability P_f in (0, 1) used to invert Eq. (3)
 };
 
 // kOk, or the first invalid field: kInvalidStrength, kInvalidReferenceDiameter, kInvalidModulus,

@@ -53,11 +53,13 @@ enum class TopPlateMode : std::uint8_t {
   kForce,          // dynamic along z with its own mass under gravity and the load F(t) = F0 + F_dot t (downward)
 };
 
+// The fields a scene sets (solver/scene/scene_mapping.h, the one place) have no physical default here:
+// doubles start at kUnset (NaN), flags and counts at "off".
 struct WallParams {
-  bool bottom_plate = true;
+  bool bottom_plate = false;
   double bottom_z = 0.0;
   bool cylinder = false;
-  double cylinder_radius = 1.0;
+  double cylinder_radius = kUnset;
   Vec3 cylinder_axis_point = Vec3::Zero();
   TopPlateMode top_mode = TopPlateMode::kOff;
   double top_z = 1.0;          // initial height
@@ -70,30 +72,32 @@ struct WallParams {
   // A real load frame is compliant; with k the force ramps at k * rate once the grains are jammed.
   double top_stiffness = 0.0;
   double top_damping_ratio = 1.0;
-  double top_mass = 1.0;       // kForce and servo kDisplacement: plate mass
+  double top_mass = kUnset;    // kForce and servo kDisplacement: plate mass
   double top_force_rate = 0.0; // kForce: F_dot (downward force per unit time)
   double top_force_offset = 0.0;
-  double friction_plate = 0.3;     // grain-plate friction (the paper: the particle friction)
-  double friction_cylinder = 0.0;  // the paper: 0
+  double friction_plate = kUnset;     // grain-plate friction (the paper: the particle friction)
+  double friction_cylinder = kUnset;  // the paper: 0
 };
 
+// As WallParams: what the scene sets starts unset here.
 struct WorldParams {
-  double dt = 0.001;
-  // Moreau-Jean theta in [0.5, 1]. Default 1: with theta < 1 the position update carries (1 - theta) of
-  // the start-of-step velocity, so an impact penetrates by (1 - theta) dt |u_n| before the contact holds.
-  double theta = 1.0;
-  Vec3 gravity = Vec3(0.0, 0.0, -1.0);
-  double friction = 0.3;                 // grain-grain Coulomb coefficient
+  double dt = kUnset;
+  // Moreau-Jean theta in [0.5, 1]; the scene's default is 1: with theta < 1 the position update carries
+  // (1 - theta) of the start-of-step velocity, so an impact penetrates by (1 - theta) dt |u_n| before the
+  // contact holds.
+  double theta = kUnset;
+  Vec3 gravity = Vec3::Constant(kUnset);
+  double friction = kUnset;              // grain-grain Coulomb coefficient
   // A contact point enters the problem when its gap is below this fraction of the smaller body's
   // diameter (it then carries impulse only if its predicted gap closes). Unit: fraction of d.
-  double contact_margin = 0.05;
-  double overlap_recovery = 0.0;         // fraction of an existing overlap removed per step (0 = hold)
-  double gs_tolerance = 1e-8;            // friction-contact residual relative to the impulses (see step())
-  int gs_max_iterations = 2000;
+  double contact_margin = kUnset;
+  double overlap_recovery = kUnset;      // fraction of an existing overlap removed per step (0 = hold)
+  double gs_tolerance = kUnset;          // friction-contact residual relative to the impulses (see step())
+  int gs_max_iterations = 0;
   // Over-relaxation of each local update, r <- P_K(r_old + omega (r_exact - r_old)); 1 = plain Gauss-Seidel.
   double gs_relaxation = 1.0;
   bool brute_force_pairs = false;        // all pairs instead of a broad phase (for a handful of bodies)
-  bool warm_start = true;                // impulses of persistent contacts from the last step
+  bool warm_start = false;               // impulses of persistent contacts from the last step
   int threads = 1;                       // OpenMP threads for contact detection (results identical)
   CommonPlaneOptions narrow_phase{};
 };

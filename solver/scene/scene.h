@@ -6,19 +6,21 @@
 //
 // A scene turns on only what it uses: walls, breakage, snapshots and VTK output are off unless enabled,
 // and a handful of bodies can use brute-force pairs instead of the broad phase.
+//
+// This struct is the one holder of the physical defaults: the solver's own parameter structs have none and
+// take their values from solver/scene/scene_mapping.h. Each key's meaning, unit and accepted values are in
+// the key table of app/io/scene_file.cpp (docs/scene_keys.md, `crushbench keys`); the comments below say
+// only what that table cannot.
 #pragma once
 
 #include <cstdint>
 #include <string>
 #include <vector>
 
+#include "solver/breakage/diameter_measure.h"
 #include "solver/common/types.h"
 
 namespace crush {
-
-// The d of the breakage criterion's Weibull scaling: the smallest enclosing sphere (the paper's
-// "circumscribed sphere"), or 2 max |v - centroid| (larger; kept so that the choice can be measured).
-enum class GrainDiameter : std::uint8_t { kCircumscribed = 0, kCentroid = 1 };
 
 // The lever arm of a contact in a grain's stress Eq. (2) (solver/scene/grain_loads.h): the contact
 // vector x_contact - x_centre (physics.md), or the paper's "branch vector" taken literally (centre to
@@ -73,7 +75,7 @@ struct LoadingSpec {
   // Displacement control: the loading machine's stiffness (N/m) between the prescribed displacement and
   // the plate (World: WallParams::top_stiffness explains why rigid grains need it). <= 0: kinematic plate.
   double machine_stiffness = 1e7;
-  double h0_m = -1.0;            // top plate start height; < 0: gap_m above the deposited grains' top
+  double h0_m = -1.0;            // top plate start height; <= 0: gap_m above the deposited grains' top
   double gap_m = 0.002;          // start gap above the deposit when h0 is not fixed
   double force_offset_N = 0.0;
 };
@@ -108,7 +110,7 @@ struct BreakageSpec {
   double weibull_m = 3.0;
   double pf = 0.6;
   double beta = 1.0;
-  GrainDiameter diameter = GrainDiameter::kCircumscribed;  // d in the criterion's Weibull scaling
+  DiameterMeasure diameter = DiameterMeasure::kCircumscribed;  // d in the criterion's Weibull scaling
   StressLever lever = StressLever::kContact;              // l_c in the grain stress Eq. (2)
   double min_volume_m3 = 0.0;   // splits that would leave a part smaller are refused (named)
   int max_generation = -1;      // grains with more fractures are removed (packed bed: 10); < 0 none

@@ -9,6 +9,7 @@
 #include "solver/breakage/grain_stress.h"
 #include "solver/geometry/random_grain.h"
 #include "solver/scene/grain_loads.h"
+#include "solver/scene/scene_mapping.h"
 
 namespace crush {
 
@@ -97,31 +98,8 @@ BuildStatus Simulation::build(const Scene& scene, std::unique_ptr<Simulation>& o
     why = "grain.count must be at least 1";
     return BuildStatus::kBadParameter;
   }
-  WorldParams wp;
-  wp.dt = scene.time.dt;
-  wp.theta = scene.time.theta;
-  wp.gravity = scene.container.gravity;
-  wp.friction = scene.solver.friction;
-  wp.contact_margin = scene.solver.contact_margin;
-  wp.gs_tolerance = scene.solver.gs_tolerance;
-  wp.gs_max_iterations = scene.solver.gs_max_iterations;
-  wp.brute_force_pairs = scene.solver.brute_force_pairs;
-  wp.warm_start = scene.solver.warm_start;
-  wp.narrow_phase.warm_start = scene.solver.warm_start;
-  wp.threads = scene.solver.threads;
-  wp.overlap_recovery = scene.solver.overlap_recovery;
-  WallParams walls;
-  walls.bottom_plate = scene.container.bottom_plate;
-  walls.cylinder = scene.container.cylinder;
-  walls.cylinder_radius = scene.container.cylinder_radius_m;
-  walls.friction_cylinder = scene.container.friction_cylinder;
-  walls.friction_plate = scene.container.friction_plate >= 0.0 ? scene.container.friction_plate : scene.solver.friction;
-  walls.top_mode = TopPlateMode::kOff;
-  walls.top_rate = scene.loading.rate;
-  walls.top_mass = scene.loading.plate_mass_kg;
-  walls.top_stiffness = scene.loading.machine_stiffness;
-  walls.top_force_rate = scene.loading.mode == LoadingMode::kForce ? scene.loading.rate : 0.0;
-  World world(wp, walls);
+  const Phase first_phase = scene.deposition.enabled ? Phase::kDeposition : Phase::kLoading;
+  World world(world_params(scene, first_phase), wall_params(scene));
 
   // Grains: shapes from the scene seed, then placement and orientation from the same stream.
   Rng rng(scene.seed);
@@ -200,17 +178,7 @@ BuildStatus Simulation::build(const Scene& scene, std::unique_ptr<Simulation>& o
 
   std::unique_ptr<Simulation> sim(new Simulation(scene, std::move(world)));
   if (scene.breakage.enabled) {
-    BreakageParams bp;
-    bp.strength.sigma_C = scene.breakage.sigma_C;
-    bp.strength.sigma_T = scene.breakage.sigma_T;
-    bp.strength.sigma_S = scene.breakage.sigma_S;
-    bp.strength.d0 = scene.breakage.d0;
-    bp.strength.m = scene.breakage.weibull_m;
-    bp.strength.pf = scene.breakage.pf;
-    bp.beta = scene.breakage.beta;
-    bp.diameter = scene.breakage.diameter == GrainDiameter::kCentroid ? DiameterMeasure::kCentroid
-                                                                      : DiameterMeasure::kCircumscribed;
-    MadeRule made = make_breakage_rule(scene.breakage.rule, bp);
+    MadeRule made = make_breakage_rule(scene.breakage.rule, breakage_params(scene));
     if (made.status != BreakageStatus::kOk) {
       why = "breakage.rule \"" + scene.breakage.rule + "\": " + to_string(made.status);
       return made.status == BreakageStatus::kUnknownRule ? BuildStatus::kUnknownRule : BuildStatus::kBadParameter;
@@ -267,12 +235,7 @@ double Simulation::applied_load() const {
 }
 
 void Simulation::apply_phase_solver_params() {
-  WorldParams& p = world_.mutable_params();
-  const bool dep = phase_ == Phase::kDeposition;
-  const DepositionSpec& d = scene_.deposition;
-  p.dt = dep && d.dt > 0.0 ? d.dt : scene_.time.dt;
-  p.gs_tolerance = dep && d.gs_tolerance > 0.0 ? d.gs_tolerance : scene_.solver.gs_tolerance;
-  p.gs_max_iterations = dep && d.gs_max_iterations > 0 ? d.gs_max_iterations : scene_.solver.gs_max_iterations;
+  apply_phase_settings(phase_solver_settings(scene_, phase_), world_.mutable_params());
 }
 
 void Simulation::start_loading() {
@@ -289,15 +252,7 @@ void Simulation::start_loading() {
 }
 
 TopPlateMode Simulation::configure_loading_walls() {
-  WallParams& w = world_.mutable_walls();
-  if (scene_.loading.mode == LoadingMode::kForce) {
-    // F(t) = F_dot (t - t_start) + offset, downward.
-    w.top_force_rate = scene_.loading.rate;
-    w.top_force_offset = scene_.loading.force_offset_N - scene_.loading.rate * load_start_time_;
-    return TopPlateMode::kForce;
-  }
-  w.top_rate = scene_.loading.rate;
-  return TopPlateMode::kDisplacement;
+  return apply_loading(scene_, load_start_time_, world_.mutable_walls());
 }
 
 SimulationStepInfo Simulation::step() {

@@ -14,12 +14,10 @@
 #include "solver/common/rng.h"
 #include "solver/dynamics/world.h"
 #include "solver/geometry/plane_split.h"
+#include "solver/scene/phase.h"
 #include "solver/scene/scene.h"
 
 namespace crush {
-
-enum class Phase : std::uint8_t { kDeposition = 0, kLoading, kDone };
-const char* to_string(Phase p);
 
 enum class RunStatus : std::uint8_t {
   kRunning = 0,

@@ -199,7 +199,7 @@ TEST(SceneFile, EveryKeyIsRead) {
   EXPECT_EQ(s.breakage.weibull_m, 5.0);
   EXPECT_EQ(s.breakage.pf, 0.3);
   EXPECT_EQ(s.breakage.beta, 2.0);
-  EXPECT_EQ(s.breakage.diameter, GrainDiameter::kCentroid);
+  EXPECT_EQ(s.breakage.diameter, DiameterMeasure::kCentroid);
   EXPECT_EQ(s.breakage.lever, StressLever::kBranch);
   EXPECT_EQ(s.breakage.min_volume_m3, 1e-9);
   EXPECT_EQ(s.breakage.max_generation, 10);
@@ -234,6 +234,41 @@ TEST(SceneFile, TheKeyTableCoversEveryKeyOfTheTestAbove) {
   for (std::string line; std::getline(in, line);)
     if (line.find(" = ") != std::string::npos) ++lines_with_keys;
   EXPECT_EQ(lines_with_keys, static_cast<int>(scene_keys().size()));
+}
+
+// The key reference: every key documented, its documented default the Scene default (it reads back to
+// the same scene and passes the key's own check), and docs/scene_keys.md the generated text, so the
+// documentation cannot drift from the table.
+TEST(SceneKeys, EveryKeyDocumentedWithItsDefault) {
+  const std::string defaults = scene_to_toml(Scene{});
+  for (const SceneKeyDoc& k : scene_keys()) {
+    EXPECT_FALSE(k.type.empty()) << k.key;
+    EXPECT_FALSE(k.accepted.empty()) << k.key;
+    EXPECT_FALSE(k.unit.empty()) << k.key;
+    EXPECT_GT(k.meaning.size(), 8u) << k.key;
+    EXPECT_EQ(k.meaning.find('\n'), std::string::npos) << k.key;
+    Scene s;
+    EXPECT_NO_THROW(apply_override(s, k.key + "=" + k.default_value)) << k.key << " = " << k.default_value;
+    EXPECT_EQ(scene_to_toml(s), defaults) << k.key;
+  }
+  const std::string md = scene_keys_markdown();
+  for (const SceneKeyDoc& k : scene_keys()) EXPECT_NE(md.find("| `" + k.key + "` |"), std::string::npos) << k.key;
+  EXPECT_NE(md.find("| `loading.h0_m` | number | `-1.0` | finite | m | start height of the top plate above the "
+                    "bottom; <= 0: loading.gap_m above the deposit |"),
+            std::string::npos);
+}
+
+TEST(SceneKeys, TheDocsFileIsTheGeneratedReference) {
+  const std::string path = std::string(CRUSHBENCH_SOURCE_DIR) + "/docs/scene_keys.md";
+  EXPECT_EQ(test::read_file(path), scene_keys_markdown())
+      << path << " is out of date: regenerate it with `build/crushbench keys > docs/scene_keys.md`";
+}
+
+TEST(SceneKeys, TheKeysCommandPrintsTheReference) {
+  const test::CliResult r = test::run_crushbench("keys");
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(r.err, "");
+  EXPECT_EQ(r.out, scene_keys_markdown());
 }
 
 TEST(SceneFile, TomlRoundTripIsBitExact) {

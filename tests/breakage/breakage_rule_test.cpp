@@ -14,9 +14,8 @@ namespace {
 TEST(BreakageRegistry, NamesInListOrder) {
   const std::vector<std::string> names = breakage_rule_names();
   EXPECT_EQ(names, (std::vector<std::string>{"paper", "stress_plane", "random_pf", "never"}));
-  EXPECT_NE(std::find(names.begin(), names.end(), kDefaultBreakageRule), names.end());
   for (const std::string& n : names) {
-    const MadeRule r = make_breakage_rule(n);
+    const MadeRule r = make_breakage_rule(n, test::table1_params());
     ASSERT_EQ(r.status, BreakageStatus::kOk) << n;
     ASSERT_NE(r.rule, nullptr);
     EXPECT_EQ(r.rule->name(), n);  // each factory builds the rule it is registered under
@@ -27,7 +26,7 @@ TEST(BreakageRegistry, NamesInListOrder) {
 
 TEST(BreakageRegistry, UnknownNameIsNamed) {
   for (const char* bad : {"", "Paper", "papers", "weibull"}) {
-    const MadeRule r = make_breakage_rule(bad);
+    const MadeRule r = make_breakage_rule(bad, test::table1_params());
     EXPECT_EQ(r.status, BreakageStatus::kUnknownRule) << bad;
     EXPECT_EQ(r.rule, nullptr);
     EXPECT_EQ(breakage_rule_description(bad), nullptr);
@@ -35,28 +34,38 @@ TEST(BreakageRegistry, UnknownNameIsNamed) {
 }
 
 TEST(BreakageRegistry, InvalidParametersAreNamed) {
-  BreakageParams p;
+  BreakageParams p = test::table1_params();
   p.strength.pf = 1.2;
   EXPECT_EQ(make_breakage_rule("paper", p).status, BreakageStatus::kInvalidProbability);
   EXPECT_EQ(make_breakage_rule("stress_plane", p).status, BreakageStatus::kInvalidProbability);
   EXPECT_EQ(make_breakage_rule("random_pf", p).status, BreakageStatus::kOk);  // draws its own P_f
   EXPECT_EQ(make_breakage_rule("paper", p).rule, nullptr);
-  p = {};
-  p.strength.m = 0.0;
+  p = test::table1_params();
+  p.strength.weibull_m = 0.0;
   for (const char* n : {"paper", "stress_plane", "random_pf"})
     EXPECT_EQ(make_breakage_rule(n, p).status, BreakageStatus::kInvalidModulus) << n;
   EXPECT_EQ(make_breakage_rule("never", p).status, BreakageStatus::kOk);  // never reads no parameter
-  p = {};
+  p = test::table1_params();
   p.strength.sigma_T = -1.0;
   EXPECT_EQ(make_breakage_rule("paper", p).status, BreakageStatus::kInvalidStrength);
-  p = {};
+  p = test::table1_params();
   p.strength.d0 = 0.0;
   EXPECT_EQ(make_breakage_rule("paper", p).status, BreakageStatus::kInvalidReferenceDiameter);
-  p = {};
+  p = test::table1_params();
   p.beta = -1.0;
   EXPECT_EQ(make_breakage_rule("paper", p).status, BreakageStatus::kInvalidBeta);
   EXPECT_EQ(make_breakage_rule("random_pf", p).status, BreakageStatus::kInvalidBeta);
   EXPECT_EQ(make_breakage_rule("stress_plane", p).status, BreakageStatus::kOk);  // beta not used (0)
+}
+
+// The rules have no parameter defaults: BreakageParams{} is refused by every rule that reads one.
+TEST(BreakageRegistry, UnsetParametersAreRefused) {
+  for (const char* n : {"paper", "stress_plane", "random_pf"})
+    EXPECT_EQ(make_breakage_rule(n, BreakageParams{}).status, BreakageStatus::kInvalidStrength) << n;
+  BreakageParams p = test::table1_params();
+  p.beta = kUnset;
+  EXPECT_EQ(make_breakage_rule("paper", p).status, BreakageStatus::kInvalidBeta);
+  EXPECT_EQ(make_breakage_rule("never", BreakageParams{}).status, BreakageStatus::kOk);  // reads none
 }
 
 TEST(GrainState, MadeFromShape) {
@@ -70,7 +79,7 @@ TEST(GrainState, MadeFromShape) {
 
 // The base init_grain does nothing and draws nothing.
 TEST(BreakageRule, DefaultInitGrainLeavesGrainAndRngAlone) {
-  const MadeRule r = make_breakage_rule("paper");
+  const MadeRule r = make_breakage_rule("paper", test::table1_params());
   GrainState g = make_grain_state(test::make_box(1, 1, 1), 0);
   Rng a(9), b(9);
   r.rule->init_grain(g, a);

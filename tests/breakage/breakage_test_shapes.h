@@ -1,4 +1,4 @@
-// Shapes and stress states shared by the breakage tests.
+// Shapes, stress states and parameters shared by the breakage tests.
 #pragma once
 
 #include <cmath>
@@ -6,6 +6,8 @@
 
 #include <gtest/gtest.h>
 
+#include "solver/breakage/breakage_rule.h"
+#include "solver/breakage/failure_criterion.h"
 #include "solver/breakage/grain_stress.h"
 #include "solver/common/types.h"
 #include "solver/geometry/hull.h"
@@ -13,6 +15,30 @@
 #include "solver/geometry/random_grain.h"
 
 namespace crush::test {
+
+// Table I of the paper in its simulation units (stress unit 612.5 Pa, length unit 0.025 m): sigma_C =
+// 20 MPa, sigma_T = sigma_S = 10 MPa, d0 = 0.05 m, m = 3, P_f = 0.6. The test shapes are drawn in that
+// length unit (unit boxes, d = d0 = 2). The solver's structs have no defaults of their own (the scene
+// holds them in SI), so the tests say which values they use.
+inline StrengthParams table1_strength() {
+  StrengthParams p;
+  p.sigma_C = 32000.0;
+  p.sigma_T = 16000.0;
+  p.sigma_S = 16000.0;
+  p.d0 = 2.0;
+  p.weibull_m = 3.0;
+  p.pf = 0.6;
+  return p;
+}
+
+// table1_strength() with the paper's split-plane beta = 1 and the circumscribed d.
+inline BreakageParams table1_params() {
+  BreakageParams p;
+  p.strength = table1_strength();
+  p.beta = 1.0;
+  p.diameter = DiameterMeasure::kCircumscribed;
+  return p;
+}
 
 // Axis-aligned box with side lengths (lx, ly, lz), centred at `centre`.
 inline ConvexPolyhedron make_box(double lx, double ly, double lz, const Vec3& centre = Vec3::Zero(),

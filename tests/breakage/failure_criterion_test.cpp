@@ -5,6 +5,8 @@
 
 #include <gtest/gtest.h>
 
+#include "breakage_test_shapes.h"
+
 namespace crush {
 namespace {
 
@@ -74,30 +76,43 @@ TEST(CriticalStress, InvalidInputIsNamed) {
 }
 
 TEST(StrengthParams, Validate) {
-  StrengthParams p;
+  StrengthParams p = test::table1_strength();
   EXPECT_EQ(validate(p), BreakageStatus::kOk);
   p.sigma_S = 0.0;
   EXPECT_EQ(validate(p), BreakageStatus::kInvalidStrength);
-  p = {};
+  p = test::table1_strength();
   p.sigma_C = -1.0;
   EXPECT_EQ(validate(p), BreakageStatus::kInvalidStrength);
-  p = {};
+  p = test::table1_strength();
   p.d0 = 0.0;
   EXPECT_EQ(validate(p), BreakageStatus::kInvalidReferenceDiameter);
-  p = {};
-  p.m = 0.0;
+  p = test::table1_strength();
+  p.weibull_m = 0.0;
   EXPECT_EQ(validate(p), BreakageStatus::kInvalidModulus);
-  p = {};
+  p = test::table1_strength();
   p.pf = 1.0;
   EXPECT_EQ(validate(p), BreakageStatus::kInvalidProbability);
   EXPECT_EQ(validate(p, /*check_pf=*/false), BreakageStatus::kOk);
+}
+
+// No defaults of its own: the scene holds them, so an unset struct is refused instead of running with
+// numbers nobody chose (one unset field is enough).
+TEST(StrengthParams, UnsetIsRefused) {
+  EXPECT_EQ(validate(StrengthParams{}), BreakageStatus::kInvalidStrength);
+  EXPECT_EQ(validate(StrengthParams{}, /*check_pf=*/false), BreakageStatus::kInvalidStrength);
+  StrengthParams p = test::table1_strength();
+  p.weibull_m = kUnset;
+  EXPECT_EQ(validate(p), BreakageStatus::kInvalidModulus);
+  p = test::table1_strength();
+  p.pf = kUnset;
+  EXPECT_EQ(validate(p), BreakageStatus::kInvalidProbability);
 }
 
 // The failure modes on constructed principal stresses. d = d0 = 2 and the Table I defaults, so that
 // the starred strengths are sigma_C* = 32000 f, sigma_T* = sigma_S* = 16000 f, f = 0.9712799667979.
 class FailureModes : public ::testing::Test {
  protected:
-  StrengthParams p;
+  StrengthParams p = test::table1_strength();
   const double d = 2.0;
   double f = critical_stress(1.0, 2.0, 2.0, 3.0, 0.6).value;
   double sC() const { return p.sigma_C * f; }
@@ -189,7 +204,7 @@ TEST_F(FailureModes, SizeEffectAndGeneralModulus) {
   EXPECT_EQ(evaluate_failure(s, 2.0 * 0.9, p).mode, FailureMode::kNone);   // ratio 1.1 * 0.9 = 0.99
   EXPECT_EQ(evaluate_failure(s, 2.0 * 1.1, p).mode, FailureMode::kShear);
   StrengthParams m6 = p;
-  m6.m = 6.0;
+  m6.weibull_m = 6.0;
   const FailureResult r = evaluate_failure(s, 1.0, m6);
   EXPECT_NEAR(r.sigma_critical, critical_stress(m6.sigma_S, 1.0, m6.d0, 6.0, m6.pf).value, kRel * sT());
   EXPECT_NEAR(r.sigma_critical, 22300.1197978966, kRel * 22300.12);  // hand value above

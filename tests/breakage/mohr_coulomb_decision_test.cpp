@@ -10,9 +10,9 @@ namespace {
 class MohrCoulombDecision : public ::testing::Test {
  protected:
   GrainState grain = make_grain_state(test::make_box(1, 1, 3), 0);
-  StrengthParams strength;
+  StrengthParams strength = test::table1_strength();
   double sT() const {
-    return critical_stress(strength.sigma_T, grain.measures.circumscribed_diameter, strength.d0, strength.m,
+    return critical_stress(strength.sigma_T, grain.measures.circumscribed_diameter, strength.d0, strength.weibull_m,
                            strength.pf)
         .value;
   }

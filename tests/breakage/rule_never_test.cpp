@@ -9,8 +9,8 @@ namespace {
 
 TEST(NeverRule, NeverBreaksWhereThePaperRuleDoes) {
   const GrainState g = make_grain_state(test::make_box(1, 1, 1), 0);
-  const MadeRule never = make_breakage_rule("never");
-  const MadeRule paper = make_breakage_rule("paper");
+  const MadeRule never = make_breakage_rule("never", test::table1_params());
+  const MadeRule paper = make_breakage_rule("paper", test::table1_params());
   ASSERT_EQ(never.status, BreakageStatus::kOk);
   Rng rng(3);
   int paper_breaks = 0;
@@ -32,7 +32,7 @@ TEST(NeverRule, BadStressIsReported) {
   StressState bad;
   bad.status = BreakageStatus::kNonFiniteInput;
   Rng rng(3);
-  EXPECT_EQ(make_breakage_rule("never").rule->decide(g, bad, rng).status, BreakageStatus::kNonFiniteInput);
+  EXPECT_EQ(make_breakage_rule("never", test::table1_params()).rule->decide(g, bad, rng).status, BreakageStatus::kNonFiniteInput);
 }
 
 }  // namespace

@@ -22,7 +22,7 @@ class PaperRule : public ::testing::Test {
 };
 
 TEST_F(PaperRule, BreaksInCompressionAboveSigmaCStar) {
-  const MadeRule r = make_breakage_rule("paper");
+  const MadeRule r = make_breakage_rule("paper", test::table1_params());
   ASSERT_EQ(r.status, BreakageStatus::kOk);
   Rng rng(1);
   const BreakDecision d = r.rule->decide(rod, compression(1.02), rng);
@@ -37,7 +37,7 @@ TEST_F(PaperRule, BreaksInCompressionAboveSigmaCStar) {
 
 // beta comes from the params: larger beta, plane closer to perpendicular to the rod (z).
 TEST_F(PaperRule, BetaFromParams) {
-  BreakageParams p1, p3;
+  BreakageParams p1 = test::table1_params(), p3 = test::table1_params();
   p3.beta = 3.0;
   const MadeRule r1 = make_breakage_rule("paper", p1), r3 = make_breakage_rule("paper", p3);
   Rng rng(1);
@@ -52,7 +52,7 @@ TEST_F(PaperRule, BetaFromParams) {
 
 // Fixed P_f: no randomness. The Rng is not touched and repeated calls give the same bits.
 TEST_F(PaperRule, DeterministicAndDrawsNothing) {
-  const MadeRule r = make_breakage_rule("paper");
+  const MadeRule r = make_breakage_rule("paper", test::table1_params());
   Rng a(5), b(5);
   const BreakDecision d1 = r.rule->decide(rod, compression(1.3), a);
   const BreakDecision d2 = r.rule->decide(rod, compression(1.3), a);

@@ -52,8 +52,8 @@ TEST(RandomPfRule, CriticalStressesFollowWeibullCdf) {
   const GrainState proto = make_grain_state(test::make_random_grain(20, 4, Vec3(1, 0.9, 0.85)), 0);
   const double d = proto.measures.circumscribed_diameter;
   for (double m : {3.0, 6.0}) {
-    BreakageParams p;
-    p.strength.m = m;
+    BreakageParams p = test::table1_params();
+    p.strength.weibull_m = m;
     const MadeRule r = make_breakage_rule("random_pf", p);
     ASSERT_EQ(r.status, BreakageStatus::kOk);
     Rng rng(20260101);
@@ -71,7 +71,7 @@ TEST(RandomPfRule, CriticalStressesFollowWeibullCdf) {
 
 // The draw is made once per grain (in init_grain) and kept: deciding again does not redraw.
 TEST(RandomPfRule, DrawnOncePerGrainAndKept) {
-  const MadeRule r = make_breakage_rule("random_pf");
+  const MadeRule r = make_breakage_rule("random_pf", test::table1_params());
   GrainState g = make_grain_state(test::make_box(1, 1, 1), 0);
   Rng rng(77);
   r.rule->init_grain(g, rng);
@@ -90,7 +90,7 @@ TEST(RandomPfRule, DrawnOncePerGrainAndKept) {
 }
 
 TEST(RandomPfRule, UnsampledGrainIsRefusedByName) {
-  const MadeRule r = make_breakage_rule("random_pf");
+  const MadeRule r = make_breakage_rule("random_pf", test::table1_params());
   const GrainState g = make_grain_state(test::make_box(1, 1, 1), 0);
   Rng rng(1);
   const BreakDecision d = r.rule->decide(g, test::stress_with_axes(Vec3(1e9, 1e9, 1e9), Mat3::Identity()), rng);
@@ -99,7 +99,7 @@ TEST(RandomPfRule, UnsampledGrainIsRefusedByName) {
 }
 
 TEST(RandomPfRule, SameSeedSameBitsOtherSeedOtherDraws) {
-  const MadeRule r = make_breakage_rule("random_pf");
+  const MadeRule r = make_breakage_rule("random_pf", test::table1_params());
   const GrainState proto = make_grain_state(test::make_box(1, 1, 1), 0);
   auto draws = [&](std::uint64_t seed) {
     Rng rng(seed);

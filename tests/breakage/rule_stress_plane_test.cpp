@@ -23,7 +23,7 @@ double aspect_ratio(const ConvexPolyhedron& p) {
 }
 
 TEST(StressPlaneRule, PlaneIsTheStressPlaneWhateverShapeOrBeta) {
-  BreakageParams p;
+  BreakageParams p = test::table1_params();
   p.beta = 7.0;  // ignored by this rule
   const MadeRule r = make_breakage_rule("stress_plane", p);
   ASSERT_EQ(r.status, BreakageStatus::kOk);
@@ -47,7 +47,7 @@ TEST(StressPlaneRule, DifferentChildAspectRatioThanPaperOnElongatedGrain) {
   double lam[2] = {0, 0};
   const char* names[2] = {"paper", "stress_plane"};
   for (int k = 0; k < 2; ++k) {
-    const BreakDecision d = make_breakage_rule(names[k]).rule->decide(rod, s, rng);
+    const BreakDecision d = make_breakage_rule(names[k], test::table1_params()).rule->decide(rod, s, rng);
     ASSERT_TRUE(d.breaks) << names[k];
     const GrainSplit split = split_grain(rod_shape, Vec3::Zero(), Vec3::Zero(), 0, d.plane_normal, 0.0);
     ASSERT_EQ(split.status, BreakageStatus::kOk) << names[k];
@@ -70,7 +70,7 @@ TEST(StressPlaneRule, CascadesIntoSlabsWherePaperDoesNot) {
   double lam_min[2] = {1, 1};
   const char* names[2] = {"paper", "stress_plane"};
   for (int k = 0; k < 2; ++k) {
-    const MadeRule rule = make_breakage_rule(names[k]);
+    const MadeRule rule = make_breakage_rule(names[k], test::table1_params());
     ConvexPolyhedron g = test::make_box(1, 1, 6);
     Rng rng(1);
     for (int gen = 0; gen < 5; ++gen) {
