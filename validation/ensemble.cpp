@@ -1,25 +1,11 @@
 #include "validation/ensemble.h"
 
-#include <algorithm>
 #include <chrono>
-#include <cmath>
-#include <cstdio>
 
 #include "solver/geometry/enclosing_sphere.h"
+#include "solver/scene/run_loop.h"
 
 namespace crush::validation {
-
-std::string height_tag(double h_m) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "h%.4fm", h_m);
-  return buf;
-}
-
-std::string load_tag(double load_N) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "F%.0fN", load_N);
-  return buf;
-}
 
 namespace {
 
@@ -34,6 +20,37 @@ Snapshot take_snapshot(const Simulation& sim, const std::string& tag) {
   s.contacts = contact_pairs(sim.world());
   return s;
 }
+
+// The record as a listener of the run loop: the rows of the loading phase (and the final one), every
+// snapshot crossed and the final one (RecordOptions::final_snapshot).
+class RecordListener final : public RunListener {
+ public:
+  RecordListener(RunRecord& rec, const RecordOptions& options) : rec_(rec), options_(options) {}
+
+  void row_due(const Simulation& sim, const SimulationStepInfo& info) override {
+    if (sim.phase() == Phase::kDeposition) return;  // the statistics are about the loading
+    TimeRow r;
+    r.t_s = sim.world().time();
+    r.u_z_m = sim.plate_displacement();
+    r.h_m = sim.plate_height();
+    r.top_force_N = sim.top_force();
+    r.load_N = sim.applied_load();
+    r.fracture_area_m2 = sim.fracture_area();
+    r.kinetic_energy_J = sim.world().kinetic_energy();
+    r.grains = static_cast<int>(sim.world().bodies().size());
+    r.contacts = info.stats.contacts;
+    r.gs_iterations = info.stats.iterations;
+    rec_.series.push_back(r);
+  }
+  void snapshot_crossed(const Simulation& sim, const SnapshotMark& mark) override {
+    if (mark.kind == SnapshotMark::Kind::kFinal && !options_.final_snapshot) return;
+    rec_.snapshots.push_back(take_snapshot(sim, mark.tag));
+  }
+
+ private:
+  RunRecord& rec_;
+  const RecordOptions& options_;
+};
 
 }  // namespace
 
@@ -55,47 +72,18 @@ RunRecord run_realisation(const Scene& scene, const RecordOptions& options) {
     rec.initial_diameter_m = circumscribed_diameter(first.shape->vertices(), first.diameter);
     rec.initial_volume_m3 = sim->world().bodies()[0].volume;
   }
-  std::vector<double> heights = scene.output.snapshot_h_m;
-  std::vector<double> loads = scene.output.snapshot_force_N;
-  std::sort(heights.rbegin(), heights.rend());  // crossed from the top down
-  std::sort(loads.begin(), loads.end());
-  std::size_t next_h = 0, next_f = 0;
-  double gs_sum = 0.0;
-  while (!is_stopped(sim->status())) {
-    const SimulationStepInfo info = sim->step();
-    ++rec.steps;
-    gs_sum += info.stats.iterations;
-    rec.unconverged_steps += info.stats.status == StepStatus::kNotConverged;
-    if (sim->phase() == Phase::kDeposition) continue;
-    if (info.entered_loading) rec.plate_start_height_m = sim->plate_start_height();
-    const bool row = sim->loading_steps() % std::max(1, options.series_every) == 0 || is_stopped(sim->status());
-    if (row) {
-      TimeRow r;
-      r.t_s = sim->world().time();
-      r.u_z_m = sim->plate_displacement();
-      r.h_m = sim->plate_height();
-      r.top_force_N = sim->top_force();
-      r.load_N = sim->applied_load();
-      r.fracture_area_m2 = sim->fracture_area();
-      r.kinetic_energy_J = sim->world().kinetic_energy();
-      r.grains = static_cast<int>(sim->world().bodies().size());
-      r.contacts = info.stats.contacts;
-      r.gs_iterations = info.stats.iterations;
-      rec.series.push_back(r);
-    }
-    const double h = sim->plate_height();
-    while (next_h < heights.size() && std::isfinite(h) && h <= heights[next_h])
-      rec.snapshots.push_back(take_snapshot(*sim, height_tag(heights[next_h++])));
-    const double load = sim->applied_load();
-    while (next_f < loads.size() && load >= loads[next_f])
-      rec.snapshots.push_back(take_snapshot(*sim, load_tag(loads[next_f++])));
-  }
-  if (options.final_snapshot) rec.snapshots.push_back(take_snapshot(*sim, "final"));
+  RunLoop loop(*sim, options.series_every);
+  RecordListener listener(rec, options);
+  loop.run(listener);
+  const StepCounters& k = loop.state().counters;
+  rec.steps = k.steps;
+  rec.unconverged_steps = k.unconverged_steps;
+  rec.mean_gs_iterations =
+      k.steps > 0 ? static_cast<double>(k.total_gs_iterations) / static_cast<double>(k.steps) : 0.0;
   rec.status = to_string(sim->status());
   rec.ok = sim->status() != RunStatus::kNonFiniteState;
   rec.first_break = sim->first_break();
   rec.plate_start_height_m = sim->plate_start_height();
-  rec.mean_gs_iterations = rec.steps > 0 ? gs_sum / static_cast<double>(rec.steps) : 0.0;
   for (const BreakEvent& e : sim->breaks()) rec.breaks += e.split_done;
   rec.fracture_area_m2 = sim->fracture_area();
   rec.final_grains = static_cast<int>(sim->world().bodies().size());

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "solver/scene/observers.h"
+#include "solver/scene/run_loop.h"
 #include "solver/scene/scene.h"
 #include "solver/scene/simulation.h"
 
@@ -49,15 +50,13 @@ struct RunRecord {
 };
 
 struct RecordOptions {
-  int series_every = 50;     // steps between time-series rows during loading
+  int series_every = 50;     // steps between time-series rows (the run loop's N; rows of the loading only)
   bool final_snapshot = true;
 };
 
-// Builds and runs one realisation of `scene` to its stop criterion.
+// Builds and runs one realisation of `scene` to its stop criterion through the run loop
+// (solver/scene/run_loop.h, the same rules as `crushbench run`): the rows of the loading phase and the
+// final row, the snapshots crossed and the final one. Snapshot tags: height_tag, load_tag (run_loop.h).
 RunRecord run_realisation(const Scene& scene, const RecordOptions& options = {});
-
-// Snapshot tags, shared with the writers of `crushbench run`.
-std::string height_tag(double h_m);
-std::string load_tag(double load_N);
 
 }  // namespace crush::validation

@@ -355,19 +355,18 @@ std::string encode_checkpoint(const Checkpoint& c) {
   w.put(static_cast<std::uint64_t>(c.events.size()));
   for (const BreakEvent& e : c.events) put_event(w, e);
   put_warm(w, c.warm);
-  // Runner
+  // Runner and run loop
   const RunnerState& rs = c.runner;
-  w.put(static_cast<std::uint8_t>(rs.resume_phase));
   w.put(rs.timeseries_rows);
-  w.put(rs.last_timeseries_step);
-  put_bytes_vector(w, rs.snapshot_h_done);
-  put_bytes_vector(w, rs.snapshot_force_done);
+  w.put(rs.loop.last_row_step);
+  put_bytes_vector(w, rs.loop.height_done);
+  put_bytes_vector(w, rs.loop.load_done);
   w.put(static_cast<std::uint64_t>(rs.vtk_frames.size()));
   for (const PvdEntry& e : rs.vtk_frames) {
     w.put(e.frame);
     w.put(e.time_s);
   }
-  const RunCounters& k = rs.counters;
+  const StepCounters& k = rs.loop.counters;
   w.put(k.steps);
   w.put(k.total_gs_iterations);
   w.put(k.max_gs_iterations);
@@ -376,7 +375,7 @@ std::string encode_checkpoint(const Checkpoint& c) {
   w.put(k.total_contacts);
   w.put(k.contact_failures);
   w.put(k.removed_grains);
-  w.put(k.wall_time_s);
+  w.put(rs.wall_time_s);
   const std::string& b = w.bytes();
   w.put(fnv1a(b.data() + payload_start, b.size() - payload_start));
   return w.bytes();
@@ -416,7 +415,7 @@ CheckpointStatus decode_checkpoint(const std::string& bytes, Checkpoint& out, st
   try {
     Reader r(bytes.data() + header, payload_end - header);
     c.scene_toml = r.get_string("scene");
-    c.sim.phase = get_enum(r, Phase::kDone, "sim.phase");
+    c.sim.phase = get_enum(r, Phase::kLoading, "sim.phase");  // the run phase: never kDone
     c.sim.status = get_enum(r, RunStatus::kNoGrains, "sim.status");
     c.sim.fracture_area = r.get<double>("sim.fracture_area");
     c.sim.load_start_time = r.get<double>("sim.load_start_time");
@@ -440,19 +439,18 @@ CheckpointStatus decode_checkpoint(const std::string& bytes, Checkpoint& out, st
     for (std::size_t i = 0; i < ne; ++i) c.events.push_back(get_event(r));
     get_warm(r, c.warm);
     RunnerState& rs = c.runner;
-    rs.resume_phase = get_enum(r, Phase::kDone, "runner.resume_phase");
     rs.timeseries_rows = r.get<std::int64_t>("runner.timeseries_rows");
-    rs.last_timeseries_step = r.get<std::int64_t>("runner.last_timeseries_step");
-    rs.snapshot_h_done.resize(static_cast<std::size_t>(r.get_count("runner.snapshot_h_done")));
-    for (auto& x : rs.snapshot_h_done) x = r.get<std::uint8_t>("runner.snapshot_h_done");
-    rs.snapshot_force_done.resize(static_cast<std::size_t>(r.get_count("runner.snapshot_force_done")));
-    for (auto& x : rs.snapshot_force_done) x = r.get<std::uint8_t>("runner.snapshot_force_done");
+    rs.loop.last_row_step = r.get<std::int64_t>("loop.last_row_step");
+    rs.loop.height_done.resize(static_cast<std::size_t>(r.get_count("loop.height_done")));
+    for (auto& x : rs.loop.height_done) x = r.get<std::uint8_t>("loop.height_done");
+    rs.loop.load_done.resize(static_cast<std::size_t>(r.get_count("loop.load_done")));
+    for (auto& x : rs.loop.load_done) x = r.get<std::uint8_t>("loop.load_done");
     rs.vtk_frames.resize(static_cast<std::size_t>(r.get_count("runner.vtk_frames")));
     for (auto& e : rs.vtk_frames) {
       e.frame = r.get<std::int64_t>("runner.vtk_frames");
       e.time_s = r.get<double>("runner.vtk_frames");
     }
-    RunCounters& k = rs.counters;
+    StepCounters& k = rs.loop.counters;
     k.steps = r.get<std::int64_t>("counters");
     k.total_gs_iterations = r.get<std::int64_t>("counters");
     k.max_gs_iterations = r.get<std::int64_t>("counters");
@@ -461,7 +459,7 @@ CheckpointStatus decode_checkpoint(const std::string& bytes, Checkpoint& out, st
     k.total_contacts = r.get<std::int64_t>("counters");
     k.contact_failures = r.get<std::int64_t>("counters");
     k.removed_grains = r.get<std::int64_t>("counters");
-    k.wall_time_s = r.get<double>("counters");
+    rs.wall_time_s = r.get<double>("runner.wall_time_s");
     if (r.position() != payload_end - header) {
       why = "trailing bytes after the contents";
       return CheckpointStatus::kCorrupt;

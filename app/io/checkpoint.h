@@ -1,10 +1,10 @@
 // checkpoint.bin: everything a resumed run needs to continue bit for bit where the checkpoint was
 // taken: the resolved scene (TOML, so the resume rebuilds the same Simulation), Simulation::State,
 // World::State, every body (id, body-frame shape with its exact face planes, mass properties, pose,
-// velocities, generation, P_f sample), the break events, and the run loop's own state (timeseries rows
-// written, snapshots taken, ParaView frames, solver statistics so far).
+// velocities, generation, P_f sample), the break events, and the run loop's state (last row, snapshots
+// taken, solver statistics so far) with the runner's (timeseries rows written, ParaView frames).
 //
-// Format (version 2), little-endian host layout (the header carries an endianness marker and the reader
+// Format (version 3), little-endian host layout (the header carries an endianness marker and the reader
 // refuses a foreign one): "CRUSHCKP" | u32 version | u32 0x01020304 | payload | u64 FNV-1a of payload.
 // Doubles are their raw IEEE-754 bits, so write -> read gives the same bits.
 #pragma once
@@ -16,39 +16,27 @@
 #include "app/io/atomic_file.h"
 #include "solver/dynamics/body.h"
 #include "solver/dynamics/world.h"
+#include "solver/scene/run_loop.h"
 #include "solver/scene/simulation.h"
 
 namespace crush::io {
 
-inline constexpr std::uint32_t kCheckpointVersion = 2;  // 2: the warm-start memory
-
-// Statistics the run loop accumulates over all steps (summed across resumes).
-struct RunCounters {
-  std::int64_t steps = 0;                 // world steps taken
-  std::int64_t total_gs_iterations = 0;
-  std::int64_t max_gs_iterations = 0;
-  std::int64_t unconverged_steps = 0;     // StepStatus::kNotConverged
-  double max_residual = 0.0;
-  std::int64_t total_contacts = 0;        // sum over steps of contact points in the problem
-  std::int64_t contact_failures = 0;      // narrow-phase failures (pairs skipped), summed
-  std::int64_t removed_grains = 0;        // by the generation cap
-  double wall_time_s = 0.0;               // of the processes before this one
-};
+// 2: the warm-start memory; 3: the run loop's state (solver/scene/run_loop.h) replaces the runner's own
+// phase, row and snapshot bookkeeping (Simulation::State::phase is the run phase, never kDone).
+inline constexpr std::uint32_t kCheckpointVersion = 3;
 
 struct PvdEntry {
   std::int64_t frame = 0;  // the <n> of vtk/grains_<n>.vtp and vtk/forces_<n>.vtp
   double time_s = 0.0;
 };
 
-// The run loop's state beyond the simulation.
+// What `crushbench run` keeps beyond the simulation: the run loop's state (last row, snapshots taken,
+// solver statistics so far) and the files' own bookkeeping.
 struct RunnerState {
-  Phase resume_phase = Phase::kDeposition;  // the phase to continue in if a step limit stopped the run
-  std::int64_t timeseries_rows = 0;         // data rows of timeseries.csv to keep on resume
-  std::int64_t last_timeseries_step = -1;
-  std::vector<std::uint8_t> snapshot_h_done;
-  std::vector<std::uint8_t> snapshot_force_done;
+  RunLoopState loop;
+  std::int64_t timeseries_rows = 0;   // data rows of timeseries.csv to keep on resume
   std::vector<PvdEntry> vtk_frames;
-  RunCounters counters;
+  double wall_time_s = 0.0;           // of the processes before this one
 };
 
 // A body's face planes as stored (the rebuilt shape's planes may differ in the last bits, see below).

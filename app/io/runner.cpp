@@ -16,6 +16,7 @@
 #include "app/io/scene_file.h"
 #include "app/io/vtk_writer.h"
 #include "app/io/writers.h"
+#include "solver/scene/run_loop.h"
 
 namespace crush::io {
 namespace {
@@ -85,17 +86,22 @@ std::unique_ptr<Simulation> build_or_throw(const Scene& scene, const std::string
   return sim;
 }
 
-class Run {
+// `crushbench run` as a listener of the run loop (solver/scene/run_loop.h): rows to timeseries.csv,
+// snapshots to fragments_/contacts_<tag>.csv, and per step the ParaView frames, FCLIB exports and
+// checkpoints; summary.json when the run stops or is interrupted.
+class Run final : public RunListener {
  public:
   explicit Run(const RunOptions& o) : opt_(o) {}
   int execute();
 
+  void row_due(const Simulation& sim, const SimulationStepInfo& info) override;
+  void snapshot_crossed(const Simulation& sim, const SnapshotMark& mark) override;
+  void step_done(const Simulation& sim, const SimulationStepInfo& info) override;
+  void stopped(const Simulation& sim, const SimulationStepInfo& last) override;
+
  private:
   void prepare_fresh();
   void prepare_resume();
-  void after_step(const SimulationStepInfo& info, Phase phase_before);
-  void write_row(const SimulationStepInfo& info);
-  void snapshots();
   void vtk_frame();
   void checkpoint();
   void export_fclib();
@@ -108,10 +114,11 @@ class Run {
   std::string dir_;
   Scene scene_;
   std::unique_ptr<Simulation> sim_;
-  RunnerState rs_;
-  double wall_before_ = 0.0;
+  std::unique_ptr<RunLoop> loop_;
+  RunnerState rs_;   // the files' bookkeeping; rs_.loop is filled from loop_ when a checkpoint is written
   std::int64_t last_checkpoint_step_ = -1;
   TimeseriesWriter ts_;
+  std::unique_ptr<ProgressLine> progress_;
   std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now();
 };
 
@@ -128,9 +135,7 @@ void Run::prepare_fresh() {
   if (ec || !fs::is_directory(dir_)) throw InputError("cannot create output folder '" + dir_ + "'");
   // Outputs of an earlier run in the same folder would otherwise be passed off as this run's.
   for (const char* f : {"summary.json", "checkpoint.bin", "series.pvd"}) fs::remove(fs::path(dir_) / f, ec);
-  rs_.snapshot_h_done.assign(scene_.output.snapshot_h_m.size(), 0);
-  rs_.snapshot_force_done.assign(scene_.output.snapshot_force_N.size(), 0);
-  rs_.resume_phase = sim_->phase();
+  loop_ = std::make_unique<RunLoop>(*sim_, scene_.output.timeseries_every);
   check_io(ts_.create(dir_ + "/timeseries.csv"), dir_ + "/timeseries.csv");
 }
 
@@ -153,8 +158,7 @@ void Run::prepare_resume() {
   validate_scene(scene, source);
   scene_ = scene;
   sim_ = build_or_throw(scene_, source);
-  if (ck.runner.snapshot_h_done.size() != scene_.output.snapshot_h_m.size() ||
-      ck.runner.snapshot_force_done.size() != scene_.output.snapshot_force_N.size())
+  if (!RunLoop::fits(scene_, ck.runner.loop))
     throw InputError(source + ": output.snapshot_h_m / snapshot_force_N cannot change on --resume");
 
   // Shapes: the rebuilt ones are exact unless their planes came from a rotation (make_body). The initial
@@ -176,19 +180,11 @@ void Run::prepare_resume() {
               << " bodies (split fragments) restored with face planes recomputed from their vertices; the resumed "
                  "run may differ from an uninterrupted one in the last bits\n";
 
-  // A run stopped by a step or time limit continues if the (overridden) limit allows it.
-  Simulation::State st = ck.sim;
-  const bool steps_left = scene_.time.max_steps < 0 || ck.world.steps < scene_.time.max_steps;
-  const bool time_left = ck.world.time - st.load_start_time < scene_.time.max_time;
-  if ((st.status == RunStatus::kMaxSteps && steps_left && (ck.runner.resume_phase != Phase::kLoading || time_left)) ||
-      (st.status == RunStatus::kMaxTime && time_left && steps_left)) {
-    st.status = RunStatus::kRunning;
-    st.phase = ck.runner.resume_phase;
-  }
-  sim_->restore(st, ck.world, std::move(ck.bodies), std::move(ck.events));
+  // A run stopped by a step or time limit continues if the (overridden) limit allows it (restore says so).
+  sim_->restore(ck.sim, ck.world, std::move(ck.bodies), std::move(ck.events));
   sim_->mutable_world().restore_warm_start(ck.warm);
   rs_ = ck.runner;
-  wall_before_ = rs_.counters.wall_time_s;
+  loop_ = std::make_unique<RunLoop>(*sim_, scene_.output.timeseries_every, ck.runner.loop);
   last_checkpoint_step_ = ck.world.steps;
   std::error_code ec;
   fs::remove(fs::path(dir_) / "summary.json", ec);
@@ -196,33 +192,14 @@ void Run::prepare_resume() {
   rs_.timeseries_rows = ts_.rows();
 }
 
-void Run::write_row(const SimulationStepInfo& info) {
-  TimeseriesRow row = make_timeseries_row(*sim_, info);
-  row.phase = rs_.resume_phase;  // the phase the step ran in (a stop reports kDone, which says nothing)
-  check_io(ts_.write(row), dir_ + "/timeseries.csv");
+void Run::row_due(const Simulation& sim, const SimulationStepInfo& info) {
+  check_io(ts_.write(make_timeseries_row(sim, info)), dir_ + "/timeseries.csv");
   rs_.timeseries_rows = ts_.rows();
-  rs_.last_timeseries_step = sim_->world().step_count();
 }
 
-void Run::snapshots() {
-  const bool loading = sim_->phase() == Phase::kLoading || rs_.resume_phase == Phase::kLoading;
-  if (!loading) return;
-  const World& w = sim_->world();
-  if (w.walls().top_mode != TopPlateMode::kOff) {
-    const double h = sim_->plate_height();
-    for (std::size_t k = 0; k < scene_.output.snapshot_h_m.size(); ++k)
-      if (!rs_.snapshot_h_done[k] && h <= scene_.output.snapshot_h_m[k]) {
-        check_io(write_snapshot(dir_, height_tag(scene_.output.snapshot_h_m[k]), w), "snapshot");
-        rs_.snapshot_h_done[k] = 1;
-      }
-  }
-  // The applied load in force mode; the measured plate force otherwise.
-  const double load = scene_.loading.mode == LoadingMode::kForce ? sim_->applied_load() : sim_->top_force();
-  for (std::size_t k = 0; k < scene_.output.snapshot_force_N.size(); ++k)
-    if (!rs_.snapshot_force_done[k] && load >= scene_.output.snapshot_force_N[k]) {
-      check_io(write_snapshot(dir_, force_tag(scene_.output.snapshot_force_N[k]), w), "snapshot");
-      rs_.snapshot_force_done[k] = 1;
-    }
+void Run::snapshot_crossed(const Simulation& sim, const SnapshotMark& mark) {
+  const bool last = mark.kind == SnapshotMark::Kind::kFinal;
+  check_io(write_snapshot(dir_, mark.tag, sim.world()), last ? "final snapshot" : "snapshot");
 }
 
 void Run::vtk_frame() {
@@ -242,7 +219,8 @@ void Run::checkpoint() {
   ck.events = sim_->breaks();
   ck.warm = sim_->world().warm_start_state();
   ck.runner = rs_;
-  ck.runner.counters.wall_time_s = wall_before_ + elapsed();
+  ck.runner.loop = loop_->state();
+  ck.runner.wall_time_s = rs_.wall_time_s + elapsed();
   if (write_checkpoint(dir_ + "/checkpoint.bin", ck) != CheckpointStatus::kOk)
     throw std::runtime_error("cannot write " + dir_ + "/checkpoint.bin");
   last_checkpoint_step_ = sim_->world().step_count();
@@ -261,37 +239,32 @@ void Run::write_summary(const std::string& status, bool complete) {
   SummaryInfo info;
   info.scene = scene_to_json(scene_);
   info.version = opt_.version;
-  info.wall_time_s = wall_before_ + elapsed();
+  info.wall_time_s = rs_.wall_time_s + elapsed();
   info.status = status;
   info.complete = complete;
-  info.counters = rs_.counters;
+  info.counters = loop_->state().counters;
   const std::string text = make_summary(*sim_, info).dump(2) + "\n";
   check_io(write_file_atomic(dir_ + "/summary.json", text), dir_ + "/summary.json");
 }
 
-void Run::after_step(const SimulationStepInfo& info, Phase phase_before) {
-  RunCounters& k = rs_.counters;
-  if (info.stats.status != StepStatus::kNonFiniteState) {
-    ++k.steps;
-    k.total_gs_iterations += info.stats.iterations;
-    k.max_gs_iterations = std::max<std::int64_t>(k.max_gs_iterations, info.stats.iterations);
-    k.unconverged_steps += info.stats.status == StepStatus::kNotConverged ? 1 : 0;
-    if (info.stats.residual > k.max_residual) k.max_residual = info.stats.residual;
-    k.total_contacts += info.stats.contacts;
-  }
-  k.contact_failures += info.stats.contact_failures;
-  k.removed_grains += info.removed;
-  // The phase this step ran in (a stop sets kDone; a resume past a step limit continues in it).
-  rs_.resume_phase = is_stopped(sim_->status()) ? (info.entered_loading ? Phase::kLoading : phase_before) : sim_->phase();
-  if (sim_->status() == RunStatus::kNonFiniteState) return;
-  const std::int64_t step = sim_->world().step_count();
-  if (step % scene_.output.timeseries_every == 0) write_row(info);
-  snapshots();
-  if (scene_.output.vtk_every > 0 && step % scene_.output.vtk_every == 0) vtk_frame();
-  const auto& fs_steps = scene_.output.export_fclib_steps;
-  if (scene_.output.export_fclib && std::find(fs_steps.begin(), fs_steps.end(), step) != fs_steps.end())
+void Run::step_done(const Simulation& sim, const SimulationStepInfo& /*info*/) {
+  const std::int64_t step = sim.world().step_count();
+  const OutputSpec& out = scene_.output;
+  if (out.vtk_every > 0 && step % out.vtk_every == 0) vtk_frame();
+  if (out.export_fclib && std::find(out.export_fclib_steps.begin(), out.export_fclib_steps.end(), step) !=
+                              out.export_fclib_steps.end())
     export_fclib();
-  if (scene_.output.checkpoint_every > 0 && step % scene_.output.checkpoint_every == 0) checkpoint();
+  // Every checkpoint_every steps, and at a stop (so that a run stopped by a step or time limit can be
+  // extended), before the stop's final row: a resume with a larger limit drops that row and continues.
+  const bool stop_checkpoint = is_stopped(sim.status()) && last_checkpoint_step_ != step;
+  if (out.checkpoint_every > 0 && (step % out.checkpoint_every == 0 || stop_checkpoint)) checkpoint();
+  progress_->update(sim, elapsed());
+}
+
+void Run::stopped(const Simulation& sim, const SimulationStepInfo& /*last*/) {
+  const bool non_finite = sim.status() == RunStatus::kNonFiniteState;
+  if (scene_.output.vtk_every > 0) vtk_frame();
+  if (scene_.output.export_fclib && scene_.output.export_fclib_steps.empty() && !non_finite) export_fclib();
 }
 
 int Run::execute() {
@@ -299,38 +272,20 @@ int Run::execute() {
   if (opt_.resume_dir.empty()) prepare_fresh();
   else prepare_resume();
 
-  ProgressLine progress(!opt_.quiet && ::isatty(STDERR_FILENO) == 1);
-  SimulationStepInfo info;
-  while (!is_stopped(sim_->status())) {
-    if (g_signal != 0) break;
-    const Phase before = sim_->phase();
-    info = sim_->step();
-    after_step(info, before);
-    progress.update(*sim_, elapsed());
-  }
-  progress.finish();
+  progress_ = std::make_unique<ProgressLine>(!opt_.quiet && ::isatty(STDERR_FILENO) == 1);
+  const bool done = loop_->run(*this, [] { return g_signal != 0; });
+  progress_->finish();
 
-  if (!is_stopped(sim_->status())) {  // interrupted
+  if (!done) {  // interrupted
     const int sig = g_signal;
-    rs_.resume_phase = sim_->phase();
     checkpoint();
     write_summary("interrupted", false);
     std::cerr << "crushbench run: interrupted by " << (sig == SIGTERM ? "SIGTERM" : "SIGINT") << " at step "
               << sim_->world().step_count() << "; resume with: crushbench run --resume " << dir_ << "\n";
     return sig == SIGTERM ? kExitInterruptedTerm : kExitInterruptedInt;
   }
-
-  const bool non_finite = sim_->status() == RunStatus::kNonFiniteState;
-  // A checkpoint of the final state lets a run stopped by a step or time limit be extended; never one of
-  // a non-finite state (the last good checkpoint stays).
-  if (!non_finite && scene_.output.checkpoint_every > 0 && last_checkpoint_step_ != sim_->world().step_count())
-    checkpoint();
-  if (rs_.last_timeseries_step != sim_->world().step_count()) write_row(info);
-  check_io(write_snapshot(dir_, "final", sim_->world()), "final snapshot");
-  if (scene_.output.vtk_every > 0) vtk_frame();
-  if (scene_.output.export_fclib && scene_.output.export_fclib_steps.empty() && !non_finite) export_fclib();
   write_summary(to_string(sim_->status()), true);
-  if (non_finite) {
+  if (sim_->status() == RunStatus::kNonFiniteState) {
     std::cerr << "crushbench run: non-finite state (NaN/inf) at step " << sim_->world().step_count()
               << "; the run stopped\n";
     return 1;

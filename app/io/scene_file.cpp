@@ -556,7 +556,8 @@ std::vector<Key> make_keys() {
   keys.push_back(number_key("stop.h_m", CRUSH_ACC(stop.h_m), Range::kFinite, "m",
                             "stop when the plate height falls to this (single grain); <= 0: off"));
   keys.push_back(number_key("stop.force_N", CRUSH_ACC(stop.force_N), Range::kFinite, "N",
-                            "stop when the applied load of force control reaches this (packed bed); <= 0: off"));
+                            "stop when the plate load reaches this (packed bed): the applied load under force "
+                            "control, the measured plate force under displacement control; <= 0: off"));
   keys.push_back(bool_key("stop.first_break", CRUSH_ACC(stop.first_break), "stop at the first fracture"));
   keys.push_back(number_key("stop.kinetic_energy_J", CRUSH_ACC(stop.kinetic_energy_J), Range::kFinite, "J",
                             "stop when the total kinetic energy falls below this, after stop.min_time; <= 0: off"));
@@ -564,11 +565,13 @@ std::vector<Key> make_keys() {
                             "time after the start of loading before stop.kinetic_energy_J is checked"));
   // [output]
   keys.push_back(integer_key("output.timeseries_every", CRUSH_ACC(output.timeseries_every), 1, INT_MAX, "steps",
-                             "steps between rows of timeseries.csv"));
+                             "steps between rows of timeseries.csv, counted in the pour from the start and in the "
+                             "loading from its start (solver/scene/run_loop.h)"));
   keys.push_back(number_list_key("output.snapshot_h_m", CRUSH_ACC(output.snapshot_h_m), Range::kPositive, "m",
                                  "plate heights at which fragments_/contacts_ snapshots are taken"));
   keys.push_back(number_list_key("output.snapshot_force_N", CRUSH_ACC(output.snapshot_force_N), Range::kPositive, "N",
-                                 "loads at which fragments_/contacts_ snapshots are taken"));
+                                 "plate loads at which fragments_/contacts_ snapshots are taken (the load stop.force_N "
+                                 "reads)"));
   keys.push_back(integer_key("output.vtk_every", CRUSH_ACC(output.vtk_every), 0, INT_MAX, "steps",
                              "steps between ParaView frames; 0: off"));
   keys.push_back(integer_key("output.checkpoint_every", CRUSH_ACC(output.checkpoint_every), 0, INT_MAX, "steps",

@@ -44,7 +44,7 @@ TimeseriesRow make_timeseries_row(const Simulation& sim, const SimulationStepInf
   const World& w = sim.world();
   r.step = w.step_count();
   r.t_s = w.time();
-  r.phase = sim.phase();
+  r.phase = sim.run_phase();
   r.u_z_m = sim.plate_displacement();
   r.h_m = sim.plate_height();
   r.top_force_N = sim.top_force();
@@ -112,18 +112,6 @@ IoStatus TimeseriesWriter::write(const TimeseriesRow& r) {
 
 // ---------------------------------------------------------------- snapshots
 
-std::string height_tag(double h_m) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "h%.4fm", h_m);
-  return buf;
-}
-
-std::string force_tag(double f_N) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "F%.0fN", f_N);
-  return buf;
-}
-
 std::string wall_name(std::int64_t id) {
   switch (id) {
     case kBottomPlate: return "bottom";
@@ -168,7 +156,7 @@ IoStatus write_snapshot(const std::string& dir, const std::string& tag, const Wo
 
 nlohmann::json make_summary(const Simulation& sim, const SummaryInfo& info) {
   const World& w = sim.world();
-  const RunCounters& k = info.counters;
+  const StepCounters& k = info.counters;
   nlohmann::json j;
   j["complete"] = info.complete;
   j["status"] = info.status;

@@ -1,5 +1,6 @@
-// The tabular outputs of a run: timeseries.csv (one row every output.timeseries_every steps and at the
-// last step), fragments_<tag>.csv and contacts_<tag>.csv snapshots, and summary.json. Doubles are
+// The tabular outputs of a run: timeseries.csv (a row whenever the run loop has one due: every
+// output.timeseries_every steps of the pour and of the loading, and at the last step; solver/scene/run_loop.h),
+// fragments_<tag>.csv and contacts_<tag>.csv snapshots, and summary.json. Doubles are
 // written with 17 significant digits (%.17g: they read back to the same bits).
 #pragma once
 
@@ -23,7 +24,7 @@ std::string format_double(double v);
 struct TimeseriesRow {
   std::int64_t step = 0;
   double t_s = 0.0;
-  Phase phase = Phase::kDeposition;
+  Phase phase = Phase::kDeposition;  // the run phase of the step (Simulation::run_phase())
   double u_z_m = 0.0;            // plate displacement since loading began (positive downward)
   double h_m = 0.0;              // plate height above the bottom plate (nan without a top plate)
   double top_force_N = 0.0;      // force of the grains on the top plate
@@ -62,9 +63,7 @@ class TimeseriesWriter {
 };
 
 // ---------------------------------------------------------------- snapshots
-// Tags: h0.0300m (plate height), F54000N (load), final.
-std::string height_tag(double h_m);
-std::string force_tag(double f_N);
+// Tags (solver/scene/run_loop.h: height_tag, load_tag): h0.0300m (plate height), F54000N (load), final.
 
 // fragments_<tag>.csv: id,generation,volume_m3,diameter_m,eq_diameter_m,coordination,x_m,y_m,z_m.
 std::string fragments_csv(const World& world);
@@ -83,7 +82,7 @@ struct SummaryInfo {
   double wall_time_s = 0.0;
   std::string status;            // to_string(RunStatus), or "interrupted"
   bool complete = true;
-  RunCounters counters;
+  StepCounters counters;
 };
 nlohmann::json make_summary(const Simulation& sim, const SummaryInfo& info);
 

@@ -234,6 +234,10 @@ double Simulation::applied_load() const {
   return world_.top_load(world_.time());
 }
 
+double Simulation::plate_load() const {
+  return scene_.loading.mode == LoadingMode::kForce ? applied_load() : top_force();
+}
+
 void Simulation::apply_phase_solver_params() {
   apply_phase_settings(phase_solver_settings(scene_, phase_), world_.mutable_params());
 }
@@ -262,7 +266,6 @@ SimulationStepInfo Simulation::step() {
   last_top_force_ = info.stats.top_force;
   if (info.stats.status == StepStatus::kNonFiniteState) {
     status_ = RunStatus::kNonFiniteState;
-    phase_ = Phase::kDone;
     return info;
   }
   if (phase_ == Phase::kDeposition) {
@@ -377,15 +380,18 @@ void Simulation::check_stop() {
     if (s.first_break && first_break_) status_ = RunStatus::kStopFirstBreak;
     else if (s.h_m > 0.0 && world_.walls().top_mode != TopPlateMode::kOff && plate_height() <= s.h_m)
       status_ = RunStatus::kStopHeight;
-    else if (s.force_N > 0.0 && applied_load() >= s.force_N) status_ = RunStatus::kStopForce;
+    else if (s.force_N > 0.0 && plate_load() >= s.force_N) status_ = RunStatus::kStopForce;
     else if (s.kinetic_energy_J > 0.0 && world_.time() - load_start_time_ >= s.min_time &&
              world_.kinetic_energy() < s.kinetic_energy_J)
       status_ = RunStatus::kStopKineticEnergy;
-    else if (world_.time() - load_start_time_ >= scene_.time.max_time) status_ = RunStatus::kMaxTime;
   }
-  if (!is_stopped(status_) && scene_.time.max_steps >= 0 && world_.step_count() >= scene_.time.max_steps)
-    status_ = RunStatus::kMaxSteps;
-  if (is_stopped(status_)) phase_ = Phase::kDone;
+  if (!is_stopped(status_)) status_ = limit_status();
+}
+
+RunStatus Simulation::limit_status() const {
+  if (phase_ == Phase::kLoading && world_.time() - load_start_time_ >= scene_.time.max_time) return RunStatus::kMaxTime;
+  if (scene_.time.max_steps >= 0 && world_.step_count() >= scene_.time.max_steps) return RunStatus::kMaxSteps;
+  return RunStatus::kRunning;
 }
 
 Simulation::State Simulation::state() const {
@@ -432,6 +438,8 @@ void Simulation::restore(const State& s, const World::State& ws, std::vector<Bod
     gs.pf_sample = b.pf_sample;
     grain_states_.emplace(b.id, std::move(gs));
   }
+  // A run stopped by a step or time limit goes on when the scene's limits (an override on resume) allow it.
+  if (status_ == RunStatus::kMaxSteps || status_ == RunStatus::kMaxTime) status_ = limit_status();
 }
 
 }  // namespace crush

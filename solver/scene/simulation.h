@@ -19,6 +19,7 @@
 
 namespace crush {
 
+
 enum class RunStatus : std::uint8_t {
   kRunning = 0,
   kStopHeight,         // plate reached stop.h_m
@@ -76,7 +77,11 @@ class Simulation {
   const Scene& scene() const { return scene_; }
   const World& world() const { return world_; }
   World& mutable_world() { return world_; }
-  Phase phase() const { return phase_; }
+  // The phase; kDone once a stop criterion holds.
+  Phase phase() const { return is_stopped(status_) ? Phase::kDone : phase_; }
+  // The phase the run is in or stopped in (kDeposition or kLoading, never kDone): the step that ends the
+  // pour is in loading already (its loading step 0).
+  Phase run_phase() const { return phase_; }
   RunStatus status() const { return status_; }
   double fracture_area() const { return fracture_area_; }
   const std::vector<BreakEvent>& breaks() const { return breaks_; }
@@ -88,14 +93,18 @@ class Simulation {
   double plate_height() const;
   // The load on the top plate: the force of the grains on it (N), from the last step.
   double top_force() const { return last_top_force_; }
-  // The applied load (force mode) at the current time.
+  // The applied load (force mode) at the current time; 0 in any other mode and during the pour.
   double applied_load() const;
+  // The load on the plate that stop.force_N and output.snapshot_force_N read: the applied load under force
+  // control (what the machine prescribes), the measured force of the grains on the plate (top_force) under
+  // displacement control.
+  double plate_load() const;
   std::int64_t loading_steps() const { return loading_steps_; }
   int generation_of(std::int64_t body_id) const;
 
   // Checkpoint support: everything that is not in World::State and the bodies.
   struct State {
-    Phase phase = Phase::kDeposition;
+    Phase phase = Phase::kDeposition;   // run_phase()
     RunStatus status = RunStatus::kRunning;
     double fracture_area = 0.0;
     double load_start_time = 0.0;
@@ -107,6 +116,8 @@ class Simulation {
   };
   State state() const;
   // The breakage RNG is reproduced by replaying draws: restore(..) re-seeds and skips `rng_state_draws`.
+  // A state stopped by time.max_steps or time.max_time runs on when this scene's limits allow it (a resume
+  // with a larger limit continues where the run stopped, in the phase it stopped in).
   void restore(const State& s, const World::State& ws, std::vector<Body> bodies, std::vector<BreakEvent> events);
 
  private:
@@ -118,6 +129,8 @@ class Simulation {
   void apply_phase_solver_params();
   int apply_breakage(const StepStats& stats, SimulationStepInfo& info);
   void check_stop();
+  // kMaxTime or kMaxSteps when that limit is reached, else kRunning.
+  RunStatus limit_status() const;
   GrainState& grain_state(const Body& b);
   // Copies per-grain P_f samples into the bodies (so checkpoints carry them).
   void sync_pf_samples();

@@ -80,13 +80,13 @@ Checkpoint sample() {
   c.events = {e, e};
   c.events[1].split_done = false;
   c.events[1].split_status = SplitStatus::kPartBelowMinVolume;
-  c.runner.resume_phase = Phase::kLoading;
   c.runner.timeseries_rows = 42;
-  c.runner.last_timeseries_step = 700;
-  c.runner.snapshot_h_done = {1, 0};
-  c.runner.snapshot_force_done = {0};
+  c.runner.loop.last_row_step = 700;
+  c.runner.loop.height_done = {1, 0};
+  c.runner.loop.load_done = {0};
   c.runner.vtk_frames = {{100, 0.1}, {200, 0.2}};
-  c.runner.counters = {777, 5000, 40, 3, 1e-9, 9000, 2, 1, 12.5};
+  c.runner.loop.counters = {777, 5000, 40, 3, 1e-9, 9000, 2, 1};
+  c.runner.wall_time_s = 12.5;
   return c;
 }
 
@@ -126,9 +126,12 @@ TEST(Checkpoint, RoundTripIsBitExact) {
   EXPECT_EQ(b.events[0].mode, FailureMode::kTension);
   EXPECT_FALSE(b.events[1].split_done);
   EXPECT_EQ(b.events[1].split_status, SplitStatus::kPartBelowMinVolume);
-  EXPECT_EQ(b.runner.snapshot_h_done, a.runner.snapshot_h_done);
+  EXPECT_EQ(b.runner.loop.height_done, a.runner.loop.height_done);
+  EXPECT_EQ(b.runner.loop.load_done, a.runner.loop.load_done);
+  EXPECT_EQ(b.runner.loop.last_row_step, 700);
   EXPECT_EQ(b.runner.vtk_frames.size(), 2u);
-  EXPECT_EQ(b.runner.counters.total_gs_iterations, 5000);
+  EXPECT_EQ(b.runner.loop.counters.total_gs_iterations, 5000);
+  EXPECT_EQ(b.runner.wall_time_s, 12.5);
   EXPECT_EQ(b.runner.timeseries_rows, 42);
 }
 

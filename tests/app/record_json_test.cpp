@@ -224,7 +224,7 @@ RunRecord synthetic_record(std::uint64_t seed) {
   }
   for (int s = 0; s < 3; ++s) {
     crush::validation::Snapshot snap;
-    snap.tag = s == 2 ? "final" : crush::validation::height_tag(0.01 * (s + 1));
+    snap.tag = s == 2 ? "final" : crush::height_tag(0.01 * (s + 1));
     snap.h_m = d(), snap.load_N = d(), snap.u_z_m = d(), snap.t_s = d();
     for (int i = 0; i < 5 * s; ++i) {  // snapshot 0 has empty tables
       crush::FragmentRecord f;

@@ -70,7 +70,8 @@ TEST(Writers, FormatDoubleRoundTrips) {
 TEST(Writers, Tags) {
   EXPECT_EQ(height_tag(0.03), "h0.0300m");
   EXPECT_EQ(height_tag(0.0125), "h0.0125m");
-  EXPECT_EQ(force_tag(54000.0), "F54000N");
+  EXPECT_EQ(load_tag(54000.0), "F54000N");
+  EXPECT_EQ(load_tag(7.5e3), "F7500N");
   EXPECT_EQ(wall_name(kBottomPlate), "bottom");
   EXPECT_EQ(wall_name(kTopPlate), "top");
   EXPECT_EQ(wall_name(kCylinder), "cylinder");

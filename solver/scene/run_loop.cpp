@@ -1,0 +1,113 @@
+#include "solver/scene/run_loop.h"
+
+#include <algorithm>
+#include <cstdio>
+#include <numeric>
+#include <utility>
+
+namespace crush {
+
+std::string height_tag(double h_m) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "h%.4fm", h_m);
+  return buf;
+}
+
+std::string load_tag(double load_N) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "F%.0fN", load_N);
+  return buf;
+}
+
+namespace {
+
+// Indices of `values` ordered by value (stable: equal values keep the scene's order).
+template <class Less>
+std::vector<std::size_t> order_of(const std::vector<double>& values, Less less) {
+  std::vector<std::size_t> idx(values.size());
+  std::iota(idx.begin(), idx.end(), std::size_t{0});
+  std::stable_sort(idx.begin(), idx.end(), [&](std::size_t a, std::size_t b) { return less(values[a], values[b]); });
+  return idx;
+}
+
+}  // namespace
+
+RunLoop::RunLoop(Simulation& sim, int row_every) : RunLoop(sim, row_every, RunLoopState{}) {}
+
+RunLoop::RunLoop(Simulation& sim, int row_every, RunLoopState state)
+    : sim_(sim), row_every_(std::max(1, row_every)), state_(std::move(state)) {
+  const OutputSpec& out = sim.scene().output;
+  height_order_ = order_of(out.snapshot_h_m, [](double a, double b) { return a > b; });
+  load_order_ = order_of(out.snapshot_force_N, [](double a, double b) { return a < b; });
+  state_.height_done.resize(out.snapshot_h_m.size(), 0);
+  state_.load_done.resize(out.snapshot_force_N.size(), 0);
+}
+
+bool RunLoop::fits(const Scene& scene, const RunLoopState& state) {
+  return state.height_done.size() == scene.output.snapshot_h_m.size() &&
+         state.load_done.size() == scene.output.snapshot_force_N.size();
+}
+
+void RunLoop::count(const SimulationStepInfo& info) {
+  StepCounters& k = state_.counters;
+  if (info.stats.status != StepStatus::kNonFiniteState) {
+    ++k.steps;
+    k.total_gs_iterations += info.stats.iterations;
+    k.max_gs_iterations = std::max<std::int64_t>(k.max_gs_iterations, info.stats.iterations);
+    k.unconverged_steps += info.stats.status == StepStatus::kNotConverged ? 1 : 0;
+    if (info.stats.residual > k.max_residual) k.max_residual = info.stats.residual;
+    k.total_contacts += info.stats.contacts;
+  }
+  k.contact_failures += info.stats.contact_failures;
+  k.removed_grains += info.removed;
+}
+
+bool RunLoop::row_on_schedule() const {
+  const std::int64_t n = sim_.run_phase() == Phase::kDeposition ? sim_.world().step_count() : sim_.loading_steps();
+  return n % row_every_ == 0;
+}
+
+void RunLoop::emit_row(RunListener& listener, const SimulationStepInfo& info) {
+  state_.last_row_step = sim_.world().step_count();
+  listener.row_due(sim_, info);
+}
+
+void RunLoop::emit_crossed(RunListener& listener) {
+  if (sim_.run_phase() != Phase::kLoading) return;
+  const OutputSpec& out = sim_.scene().output;
+  const double h = sim_.plate_height();  // NaN without a top plate: crosses nothing
+  for (std::size_t k : height_order_)
+    if (!state_.height_done[k] && h <= out.snapshot_h_m[k]) {
+      state_.height_done[k] = 1;
+      listener.snapshot_crossed(sim_, {SnapshotMark::Kind::kHeight, out.snapshot_h_m[k], height_tag(out.snapshot_h_m[k])});
+    }
+  const double load = sim_.plate_load();
+  for (std::size_t k : load_order_)
+    if (!state_.load_done[k] && load >= out.snapshot_force_N[k]) {
+      state_.load_done[k] = 1;
+      listener.snapshot_crossed(sim_, {SnapshotMark::Kind::kLoad, out.snapshot_force_N[k], load_tag(out.snapshot_force_N[k])});
+    }
+}
+
+void RunLoop::emit_stop(RunListener& listener, const SimulationStepInfo& info) {
+  if (state_.last_row_step != sim_.world().step_count()) emit_row(listener, info);
+  listener.snapshot_crossed(sim_, {SnapshotMark::Kind::kFinal, 0.0, "final"});
+  listener.stopped(sim_, info);
+}
+
+bool RunLoop::run(RunListener& listener, const std::function<bool()>& interrupt) {
+  SimulationStepInfo info;
+  while (!is_stopped(sim_.status())) {
+    if (interrupt && interrupt()) return false;
+    info = sim_.step();
+    count(info);
+    if (sim_.status() == RunStatus::kNonFiniteState) break;
+    if (row_on_schedule()) emit_row(listener, info);
+    emit_crossed(listener);
+    listener.step_done(sim_, info);
+  }
+  emit_stop(listener, info);
+  return true;
+}
+
+}  // namespace crush
