@@ -58,14 +58,13 @@ RunRecord run_realisation(const Scene& scene, const RecordOptions& options) {
   RunRecord rec;
   rec.seed = scene.seed;
   const auto t0 = std::chrono::steady_clock::now();
-  std::unique_ptr<Simulation> sim;
-  std::string why;
-  const BuildStatus bs = Simulation::build(scene, sim, why);
-  if (bs != BuildStatus::kOk) {
-    rec.status = to_string(bs);
-    rec.error = why;
+  BuildResult built = Simulation::build(scene);
+  if (!built.ok()) {
+    rec.status = to_string(built.status);
+    rec.error = built.message;
     return rec;
   }
+  const std::unique_ptr<Simulation> sim = std::move(built.simulation);
   if (!sim->world().bodies().empty()) {
     // The same d as the fragment table's (smallest enclosing sphere), so d / d_initial <= 1 for a part.
     const Body& first = sim->world().bodies()[0];

@@ -78,12 +78,11 @@ bool shape_matches(const ConvexPolyhedron& shape, const ConvexPolyhedron& rebuil
 }
 
 std::unique_ptr<Simulation> build_or_throw(const Scene& scene, const std::string& source) {
-  std::unique_ptr<Simulation> sim;
-  std::string why;
-  const BuildStatus st = Simulation::build(scene, sim, why);
-  if (st != BuildStatus::kOk || !sim)
-    throw SceneError(source + ": cannot build the simulation (" + std::string(to_string(st)) + "): " + why);
-  return sim;
+  BuildResult built = Simulation::build(scene);
+  if (!built.ok())
+    throw SceneError(source + ": cannot build the simulation (" + std::string(to_string(built.status)) + "): " +
+                     built.message);
+  return std::move(built.simulation);
 }
 
 // `crushbench run` as a listener of the run loop (solver/scene/run_loop.h): rows to timeseries.csv,

@@ -59,9 +59,9 @@ Packing& packing(int n) {
   s.deposition.settle_steps = 20;
   s.deposition.max_time = n >= 10000 ? 0.3 : 1.0;
   const auto t0 = std::chrono::steady_clock::now();
-  std::unique_ptr<Simulation> sim;
-  std::string why;
-  if (Simulation::build(s, sim, why) != BuildStatus::kOk) return p;
+  BuildResult built = Simulation::build(s);
+  if (!built.ok()) return p;
+  std::unique_ptr<Simulation> sim = std::move(built.simulation);
   while (sim->phase() == Phase::kDeposition) {
     if (sim->step().stats.status == StepStatus::kNonFiniteState) return p;
   }

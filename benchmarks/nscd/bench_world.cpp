@@ -14,10 +14,8 @@ namespace {
 using namespace crush;
 
 std::unique_ptr<Simulation> build(const Scene& s) {
-  std::unique_ptr<Simulation> sim;
-  std::string why;
-  if (Simulation::build(s, sim, why) != BuildStatus::kOk) return nullptr;
-  return sim;
+  BuildResult built = Simulation::build(s);
+  return built.ok() ? std::move(built.simulation) : nullptr;
 }
 
 // A small cube resting on a big cube on the plate: mass ratio (big/small) = (edge ratio)^3.

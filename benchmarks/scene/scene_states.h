@@ -157,12 +157,13 @@ struct BenchState {
 };
 
 inline bool build_sim(const Scene& s, BenchState& out) {
-  const BuildStatus bs = Simulation::build(s, out.sim, out.why);
-  if (bs != BuildStatus::kOk) {
-    out.why = std::string("build: ") + to_string(bs) + ": " + out.why;
+  BuildResult built = Simulation::build(s);
+  if (!built.ok()) {
+    out.why = std::string("build: ") + to_string(built.status) + ": " + built.message;
     out.sim.reset();
     return false;
   }
+  out.sim = std::move(built.simulation);
   return true;
 }
 
@@ -243,10 +244,13 @@ BenchState make_bench_state(SceneKind kind, int grains, int settle_steps, Tweak 
   } else {
     // Solid volume of the scene's grains (same seed, same generator as the run).
     Rng rng(scene.seed);
-    std::vector<ConvexPolyhedron> shapes;
-    if (make_scene_grains(scene, rng, shapes, out.why) != BuildStatus::kOk) return out;
+    const SceneGrains made = make_scene_grains(scene, rng);
+    if (!made.ok()) {
+      out.why = made.message;
+      return out;
+    }
     double solid = 0.0;
-    for (const ConvexPolyhedron& p : shapes) solid += compute_mass_properties(p).volume;
+    for (const ConvexPolyhedron& p : made.shapes) solid += compute_mass_properties(p).volume;
     const double pi = std::acos(-1.0);
     const double r = kPrismRadiusFraction * scene.container.cylinder_radius_m;
     const double area = 0.5 * kPrismSides * r * r * std::sin(2.0 * pi / kPrismSides);

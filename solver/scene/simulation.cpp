@@ -9,6 +9,7 @@
 #include "solver/breakage/grain_stress.h"
 #include "solver/geometry/random_grain.h"
 #include "solver/scene/grain_loads.h"
+#include "solver/scene/placement.h"
 #include "solver/scene/scene_mapping.h"
 
 namespace crush {
@@ -60,17 +61,18 @@ ConvexPolyhedron make_box_shape(const Vec3& h) {
   return p;
 }
 
-double lowest_z(const ConvexPolyhedron& p, const Pose& pose) {
-  double z = std::numeric_limits<double>::infinity();
-  for (const Vec3& v : p.vertices()) z = std::min(z, pose.apply(v).z());
-  return z;
+BuildResult failed(const BuildOutcome& why) {
+  BuildResult r;
+  r.status = why.status;
+  r.message = why.message;
+  return r;
 }
 
 }  // namespace
 
-BuildStatus make_scene_grains(const Scene& scene, Rng& rng, std::vector<ConvexPolyhedron>& shapes, std::string& why) {
+SceneGrains make_scene_grains(const Scene& scene, Rng& rng) {
   const GrainSpec& g = scene.grain;
-  shapes.clear();
+  SceneGrains out;
   for (int i = 0; i < g.count; ++i) {
     double size = g.size_m;
     if (g.size_spread > 0.0) size *= 1.0 + g.size_spread * (2.0 * rng.uniform() - 1.0);
@@ -78,123 +80,60 @@ BuildStatus make_scene_grains(const Scene& scene, Rng& rng, std::vector<ConvexPo
       case GrainShape::kRandomHull: {
         const HullResult h = random_grain(rng, g.vertices, g.half_axes * size);
         if (h.status != GeometryStatus::kOk) {
-          why = std::string("grain ") + std::to_string(i) + ": " + to_string(h.status);
-          return BuildStatus::kBadGrain;
+          out.status = BuildStatus::kBadGrain;
+          out.message = "grain " + std::to_string(i) + ": " + to_string(h.status);
+          out.shapes.clear();
+          return out;
         }
-        shapes.push_back(h.polyhedron);
+        out.shapes.push_back(h.polyhedron);
         break;
       }
-      case GrainShape::kCube: shapes.push_back(make_box_shape(Vec3::Constant(size))); break;
-      case GrainShape::kBox: shapes.push_back(make_box_shape(g.half_axes * size)); break;
+      case GrainShape::kCube: out.shapes.push_back(make_box_shape(Vec3::Constant(size))); break;
+      case GrainShape::kBox: out.shapes.push_back(make_box_shape(g.half_axes * size)); break;
     }
   }
-  return BuildStatus::kOk;
+  return out;
 }
 
 Simulation::Simulation(const Scene& scene, World world) : scene_(scene), world_(std::move(world)) {}
 
-BuildStatus Simulation::build(const Scene& scene, std::unique_ptr<Simulation>& out, std::string& why) {
-  if (scene.grain.count < 1) {
-    why = "grain.count must be at least 1";
-    return BuildStatus::kBadParameter;
-  }
+BuildResult Simulation::build(const Scene& scene) {
+  if (scene.grain.count < 1)
+    return failed(BuildOutcome::failure(BuildStatus::kBadParameter, "grain.count must be at least 1"));
   const Phase first_phase = scene.deposition.enabled ? Phase::kDeposition : Phase::kLoading;
   World world(world_params(scene, first_phase), wall_params(scene));
 
-  // Grains: shapes from the scene seed, then placement and orientation from the same stream.
+  // Grains: shapes from the scene seed, then orientation and placement from the same stream.
   Rng rng(scene.seed);
-  std::vector<ConvexPolyhedron> shapes;
-  const BuildStatus gs = make_scene_grains(scene, rng, shapes, why);
-  if (gs != BuildStatus::kOk) return gs;
-
-  const double R = scene.container.cylinder ? scene.container.cylinder_radius_m : 1e300;
-  std::vector<std::pair<Vec3, double>> placed;  // centre, bounding radius
-  double stack_top = scene.container.bottom_plate ? 0.0 : 0.0;
-  for (std::size_t i = 0; i < shapes.size(); ++i) {
-    Pose orient;
-    if (scene.grain.random_orientation && scene.grain.shape == GrainShape::kRandomHull) orient.rotation = rng.rotation();
-    ConvexPolyhedron oriented = shapes[i].transformed(orient);
-    Body body;
-    if (!make_body(oriented, scene.grain.density, body)) {
-      why = "grain " + std::to_string(i) + " has no volume";
-      return BuildStatus::kBadGrain;
-    }
-    const double r = body.radius;
-    Vec3 centre = Vec3::Zero();
-    if (i < scene.grain.positions.size()) {
-      centre = scene.grain.positions[i];
-    } else {
-      switch (scene.grain.placement) {
-        case Placement::kCentre:
-        case Placement::kExplicit: {
-          // On the axis, lowest vertex a small drop above the bottom plate (or the grain below).
-          Pose p = body.pose;
-          p.translation = Vec3::Zero();
-          const double below = -lowest_z(*body.shape, Pose{p.rotation, Vec3::Zero()});
-          centre = Vec3(0, 0, stack_top + below + 0.02 * body.diameter);
-          break;
-        }
-        case Placement::kStack: {
-          Pose p{body.pose.rotation, Vec3::Zero()};
-          const double below = -lowest_z(*body.shape, p);
-          centre = Vec3(0, 0, stack_top + below);
-          break;
-        }
-        case Placement::kRandom: {
-          // Uniform in a column that grows as it fills; bounding spheres may not overlap.
-          bool ok = false;
-          double height = std::max(4.0 * r, placed.empty() ? 4.0 * r : placed.back().first.z() + 2.0 * r);
-          for (int attempt = 0; attempt < 20000 && !ok; ++attempt) {
-            if (attempt % 200 == 199) height += r;
-            const double rr = (R - r) * std::sqrt(rng.uniform());
-            const Vec3 dir = rng.unit_vector();
-            const double len = std::hypot(dir.x(), dir.y());
-            const double cx = len > 0 ? rr * dir.x() / len : 0.0, cy = len > 0 ? rr * dir.y() / len : 0.0;
-            centre = Vec3(cx, cy, r + rng.uniform() * height);
-            ok = true;
-            for (const auto& [c, cr] : placed)
-              if ((c - centre).squaredNorm() < (cr + r) * (cr + r)) {
-                ok = false;
-                break;
-              }
-          }
-          if (!ok || R - r <= 0.0) {
-            why = "could not place grain " + std::to_string(i) + " without overlap";
-            return BuildStatus::kPlacementFailed;
-          }
-          break;
-        }
-      }
-    }
-    body.pose.translation = centre;
-    body.velocity = scene.grain.initial_velocity;
-    Pose top_pose{body.pose.rotation, centre};
-    double top = -std::numeric_limits<double>::infinity();
-    for (const Vec3& v : body.shape->vertices()) top = std::max(top, top_pose.apply(v).z());
-    stack_top = std::max(stack_top, top);
-    placed.emplace_back(centre, r);
-    world.add_body(std::move(body));
-  }
+  const SceneGrains grains = make_scene_grains(scene, rng);
+  if (!grains.ok()) return failed(grains);
+  const BuildOutcome placed = place_grains(scene, grains.shapes, rng, world);
+  if (!placed.ok()) return failed(placed);
 
   std::unique_ptr<Simulation> sim(new Simulation(scene, std::move(world)));
-  if (scene.breakage.enabled) {
-    MadeRule made = make_breakage_rule(scene.breakage.rule, breakage_params(scene));
-    if (made.status != BreakageStatus::kOk) {
-      why = "breakage.rule \"" + scene.breakage.rule + "\": " + to_string(made.status);
-      return made.status == BreakageStatus::kUnknownRule ? BuildStatus::kUnknownRule : BuildStatus::kBadParameter;
-    }
-    sim->rule_ = std::move(made.rule);
-  }
-  // The breakage stream is separate from the geometry stream, so changing a rule never changes grains.
-  sim->breakage_rng_ = Rng(scene.seed ^ 0x9e3779b97f4a7c15ULL);
+  const BuildOutcome rule = sim->make_rule();
+  if (!rule.ok()) return failed(rule);
   if (sim->rule_) {
     for (const Body& b : sim->world_.bodies()) sim->grain_state(b);
     sim->sync_pf_samples();
   }
-  if (!scene.deposition.enabled) sim->start_loading();
+  if (first_phase == Phase::kLoading) sim->start_loading();
   sim->apply_phase_solver_params();
-  out = std::move(sim);
-  return BuildStatus::kOk;
+  BuildResult out;
+  out.simulation = std::move(sim);
+  return out;
+}
+
+BuildOutcome Simulation::make_rule() {
+  breakage_rng_ = breakage_stream(scene_.seed);
+  if (!scene_.breakage.enabled) return {};
+  MadeRule made = make_breakage_rule(scene_.breakage.rule, breakage_params(scene_));
+  if (made.status != BreakageStatus::kOk)
+    return BuildOutcome::failure(
+        made.status == BreakageStatus::kUnknownRule ? BuildStatus::kUnknownRule : BuildStatus::kBadParameter,
+        "breakage.rule \"" + scene_.breakage.rule + "\": " + to_string(made.status));
+  rule_ = std::move(made.rule);
+  return {};
 }
 
 GrainState& Simulation::grain_state(const Body& b) {
@@ -277,14 +216,13 @@ SimulationStepInfo Simulation::step() {
     }
   } else if (phase_ == Phase::kLoading) {
     ++loading_steps_;
-    if (rule_) apply_breakage(info.stats, info);
+    if (rule_) apply_breakage(info);
   }
   check_stop();
   return info;
 }
 
-int Simulation::apply_breakage(const StepStats& stats, SimulationStepInfo& info) {
-  (void)stats;
+void Simulation::apply_breakage(SimulationStepInfo& info) {
   const double dt = world_.params().dt;
   const int n = static_cast<int>(world_.bodies().size());
   const std::vector<std::vector<ContactImpulse>> loads = grain_loads(world_, scene_.breakage.lever);
@@ -299,9 +237,7 @@ int Simulation::apply_breakage(const StepStats& stats, SimulationStepInfo& info)
     const Mat3 r = parent.rotation();
     const StressState body_stress = stress_state_from_tensor(r.transpose() * world_stress.tensor * r);
     GrainState& gs = grain_state(parent);
-    const std::uint64_t before = breakage_rng_.draws();
     const BreakDecision d = rule_->decide(gs, body_stress, breakage_rng_);
-    breakage_draws_ += breakage_rng_.draws() - before;
     if (!d.breaks) continue;
 
     BreakEvent ev;
@@ -353,9 +289,7 @@ int Simulation::apply_breakage(const StepStats& stats, SimulationStepInfo& info)
     const int second = world_.replace_with_pair(i, kids[0], kids[1]);
     for (int idx : {i, second}) {
       const Body& child = world_.bodies()[static_cast<std::size_t>(idx)];
-      const std::uint64_t b0 = breakage_rng_.draws();
       grain_state(child);
-      breakage_draws_ += breakage_rng_.draws() - b0;
       if (exceeds_generation_limit(child.generation, scene_.breakage.max_generation)) to_remove.push_back(idx);
     }
     ++breaks;
@@ -369,7 +303,6 @@ int Simulation::apply_breakage(const StepStats& stats, SimulationStepInfo& info)
   if (!first_break_ && !breaks_.empty()) first_break_ = breaks_.front();
   info.breaks = breaks;
   info.removed = static_cast<int>(to_remove.size());
-  return breaks;
 }
 
 void Simulation::check_stop() {
@@ -431,7 +364,7 @@ void Simulation::restore(const State& s, const World::State& ws, std::vector<Bod
   apply_phase_solver_params();
   // Grain states: rebuilt from the bodies; random_pf samples come from the bodies (kept in checkpoints).
   grain_states_.clear();
-  breakage_rng_ = Rng(scene_.seed ^ 0x9e3779b97f4a7c15ULL);
+  breakage_rng_ = breakage_stream(scene_.seed);
   breakage_rng_.skip(s.rng_state_draws);
   for (const Body& b : world_.bodies()) {
     GrainState gs = make_grain_state(*b.shape, b.generation, scene_.grain.density);

@@ -14,11 +14,11 @@
 #include "solver/common/rng.h"
 #include "solver/dynamics/world.h"
 #include "solver/geometry/plane_split.h"
+#include "solver/scene/build_status.h"
 #include "solver/scene/phase.h"
 #include "solver/scene/scene.h"
 
 namespace crush {
-
 
 enum class RunStatus : std::uint8_t {
   kRunning = 0,
@@ -34,14 +34,6 @@ enum class RunStatus : std::uint8_t {
 const char* to_string(RunStatus s);
 inline bool is_stopped(RunStatus s) { return s != RunStatus::kRunning; }
 
-enum class BuildStatus : std::uint8_t {
-  kOk = 0,
-  kBadGrain,         // the grain generator failed (named in the message)
-  kPlacementFailed,  // could not place the grains without overlap in the container
-  kUnknownRule,      // breakage.rule is not a registered rule
-  kBadParameter,     // a parameter out of its range (named in the message)
-};
-const char* to_string(BuildStatus s);
 
 struct BreakEvent {
   double time_s = 0.0;
@@ -67,10 +59,19 @@ struct SimulationStepInfo {
   bool entered_loading = false;  // deposition ended in this step
 };
 
+class Simulation;
+
+// What Simulation::build gives: the simulation, or the status and the one-line message of what failed.
+struct BuildResult : BuildOutcome {
+  std::unique_ptr<Simulation> simulation;  // set when ok()
+};
+
 class Simulation {
  public:
-  // Builds from a scene; on failure returns the status and fills `why` with a one-line reason.
-  static BuildStatus build(const Scene& scene, std::unique_ptr<Simulation>& out, std::string& why);
+  // Builds from a scene, in named stages: the world from the mapped parameters (scene_mapping.h), the
+  // grains' shapes (make_scene_grains), their orientation and placement (placement.h), the breakage rule
+  // and its grain states, then the first phase.
+  static BuildResult build(const Scene& scene);
 
   SimulationStepInfo step();
 
@@ -127,7 +128,11 @@ class Simulation {
   TopPlateMode configure_loading_walls();
   // The time step and Gauss-Seidel settings of the current phase (deposition may have its own).
   void apply_phase_solver_params();
-  int apply_breakage(const StepStats& stats, SimulationStepInfo& info);
+  // The breakage rule, or kUnknownRule / kBadParameter with the rule's status in the message.
+  BuildOutcome make_rule();
+  // The rule decides on every grain with at least two contacts; the breaks split, the generation cap
+  // removes (counted in `info`).
+  void apply_breakage(SimulationStepInfo& info);
   void check_stop();
   // kMaxTime or kMaxSteps when that limit is reached, else kRunning.
   RunStatus limit_status() const;
@@ -141,7 +146,6 @@ class Simulation {
   RunStatus status_ = RunStatus::kRunning;
   std::unique_ptr<BreakageRule> rule_;
   Rng breakage_rng_{0};
-  std::uint64_t breakage_draws_ = 0;
   double fracture_area_ = 0.0;
   std::vector<BreakEvent> breaks_;
   std::optional<BreakEvent> first_break_;
@@ -153,7 +157,17 @@ class Simulation {
   std::map<std::int64_t, GrainState> grain_states_;  // body frame measures, per body id
 };
 
-// Generates the grains of a scene (shapes in a local frame centred on the origin) with the scene's seed.
-BuildStatus make_scene_grains(const Scene& scene, Rng& rng, std::vector<ConvexPolyhedron>& shapes, std::string& why);
+// The shapes of a scene's grains (local frame, centred on the origin), drawn from `rng` (the scene's seed);
+// kBadGrain naming the grain whose generator failed.
+struct SceneGrains : BuildOutcome {
+  std::vector<ConvexPolyhedron> shapes;
+};
+SceneGrains make_scene_grains(const Scene& scene, Rng& rng);
+
+// The breakage rule's random stream: separate from the geometry stream (the scene's seed), so that the
+// choice of rule never changes the grains. The salt is the 64-bit golden ratio (any fixed constant would
+// do; this one is in every checkpoint's replayed draws, so it stays).
+inline constexpr std::uint64_t kBreakageStreamSalt = 0x9e3779b97f4a7c15ULL;
+inline Rng breakage_stream(std::uint64_t scene_seed) { return Rng(scene_seed ^ kBreakageStreamSalt); }
 
 }  // namespace crush

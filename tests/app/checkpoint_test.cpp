@@ -169,6 +169,12 @@ TEST(Checkpoint, DamagedFilesAreRefused) {
   EXPECT_EQ(decode_checkpoint(good.substr(0, 10), out, why), CheckpointStatus::kTruncated);
 }
 
+std::unique_ptr<Simulation> build_ok(const Scene& s) {
+  BuildResult built = Simulation::build(s);
+  EXPECT_EQ(built.status, BuildStatus::kOk) << built.message;
+  return std::move(built.simulation);
+}
+
 // The checkpoint the runner would write for `sim` (Run::checkpoint without the runner state).
 Checkpoint checkpoint_of(const Simulation& sim, const Scene& scene) {
   Checkpoint ck;
@@ -209,9 +215,8 @@ bool continue_from_checkpoint(bool warm, bool restore_warm) {
   s.time.dt = 1e-4;
   s.solver.brute_force_pairs = true;
   s.solver.warm_start = warm;
-  std::unique_ptr<Simulation> a, b;
+  std::unique_ptr<Simulation> a = build_ok(s), b;
   std::string why;
-  EXPECT_EQ(Simulation::build(s, a, why), BuildStatus::kOk) << why;
   for (int i = 0; i < 30; ++i) a->step();  // the stack settles on the plate
   EXPECT_GT(a->world().contacts().size(), 0u);  // so the continuation exercises the contact solver
   const Checkpoint ck = checkpoint_of(*a, s);
@@ -225,7 +230,7 @@ bool continue_from_checkpoint(bool warm, bool restore_warm) {
   EXPECT_EQ(back.warm.planes.size(), ck.warm.planes.size());
   Scene s2;
   apply_scene_toml(s2, back.scene_toml, "checkpoint", "", false);
-  EXPECT_EQ(Simulation::build(s2, b, why), BuildStatus::kOk) << why;
+  b = build_ok(s2);
   // The shapes made by make_body carry rotated planes; the fresh build has the same objects.
   for (std::size_t i = 0; i < back.bodies.size(); ++i)
     if (!back.planes_exact[i]) back.bodies[i].shape = b->world().bodies()[i].shape;
@@ -262,9 +267,9 @@ TEST(Checkpoint, ContinuationAfterASplitIsBitIdentical) {
   s.time.dt = 1e-4;
   s.solver.brute_force_pairs = true;
   s.solver.warm_start = true;
-  std::unique_ptr<Simulation> a, b;
+  std::unique_ptr<Simulation> a = build_ok(s), b;
+  ASSERT_TRUE(a);
   std::string why;
-  ASSERT_EQ(Simulation::build(s, a, why), BuildStatus::kOk) << why;
   for (int i = 0; i < 20; ++i) a->step();
   // Split the grain through its centroid by a tilted plane; both halves keep its velocities.
   const Body parent = a->world().bodies()[0];
@@ -290,7 +295,8 @@ TEST(Checkpoint, ContinuationAfterASplitIsBitIdentical) {
   }
   Scene s2;
   apply_scene_toml(s2, back.scene_toml, "checkpoint", "", false);
-  ASSERT_EQ(Simulation::build(s2, b, why), BuildStatus::kOk) << why;
+  b = build_ok(s2);
+  ASSERT_TRUE(b);
   b->restore(back.sim, back.world, back.bodies, back.events);
   b->mutable_world().restore_warm_start(back.warm);
   for (int i = 0; i < 40; ++i) {

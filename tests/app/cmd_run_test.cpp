@@ -381,9 +381,9 @@ TEST(Progress, FractionToTheNearestStop) {
   sc.time.dt = 1e-4;
   sc.time.max_steps = 200;
   sc.solver.brute_force_pairs = true;
-  std::unique_ptr<crush::Simulation> sim;
-  std::string why;
-  ASSERT_EQ(crush::Simulation::build(sc, sim, why), crush::BuildStatus::kOk) << why;
+  crush::BuildResult built = crush::Simulation::build(sc);
+  ASSERT_EQ(built.status, crush::BuildStatus::kOk) << built.message;
+  std::unique_ptr<crush::Simulation> sim = std::move(built.simulation);
   for (int i = 0; i < 50; ++i) sim->step();
   EXPECT_DOUBLE_EQ(crush::io::stop_fraction(*sim), 0.25);
   const std::string text = crush::io::progress_text(*sim, 2.0);
@@ -392,7 +392,9 @@ TEST(Progress, FractionToTheNearestStop) {
   EXPECT_NE(text.find("ETA 00:06"), std::string::npos) << text;  // 2 s for a quarter: 6 s to go
   EXPECT_EQ(text.find('\n'), std::string::npos);
   sc.time.max_steps = -1;  // no criterion gives a fraction
-  ASSERT_EQ(crush::Simulation::build(sc, sim, why), crush::BuildStatus::kOk) << why;
+  built = crush::Simulation::build(sc);
+  ASSERT_EQ(built.status, crush::BuildStatus::kOk) << built.message;
+  sim = std::move(built.simulation);
   EXPECT_LT(crush::io::stop_fraction(*sim), 0.0);
   EXPECT_NE(crush::io::progress_text(*sim, 1.0).find("--%"), std::string::npos);
 }

@@ -50,9 +50,9 @@ std::unique_ptr<Simulation> stacked_cubes(int count, int steps) {
   s.deposition.enabled = false;
   s.time.dt = 1e-4;
   s.solver.brute_force_pairs = true;
-  std::unique_ptr<Simulation> sim;
-  std::string why;
-  EXPECT_EQ(Simulation::build(s, sim, why), BuildStatus::kOk) << why;
+  BuildResult built = Simulation::build(s);
+  EXPECT_EQ(built.status, BuildStatus::kOk) << built.message;
+  std::unique_ptr<Simulation> sim = std::move(built.simulation);
   for (int i = 0; i < steps; ++i) sim->step();
   return sim;
 }

@@ -122,7 +122,9 @@ TEST(RunLoop, EventsOfAStepAndTheStopSequenceInOrder) {
   ASSERT_GE(ev.size(), 4u);
   // Every step ends with its "done"; nothing of a step comes after it.
   for (std::size_t i = 0; i + 3 < ev.size(); ++i)
-    if (ev[i].what != "done") EXPECT_EQ(ev[i].step, ev[i + 1].step) << i << " " << ev[i].what;
+    if (ev[i].what != "done") {
+      EXPECT_EQ(ev[i].step, ev[i + 1].step) << i << " " << ev[i].what;
+    }
   // The stop: the last step's own events, then its final row (unless it had its row on schedule), the final
   // snapshot, stopped; exactly one row for the last step either way.
   const std::size_t n = ev.size();

@@ -12,11 +12,9 @@
 namespace crush::test {
 
 inline std::unique_ptr<Simulation> build_or_fail(const Scene& scene) {
-  std::unique_ptr<Simulation> sim;
-  std::string why;
-  const BuildStatus s = Simulation::build(scene, sim, why);
-  EXPECT_EQ(s, BuildStatus::kOk) << why;
-  return sim;
+  BuildResult built = Simulation::build(scene);
+  EXPECT_EQ(built.status, BuildStatus::kOk) << built.message;
+  return std::move(built.simulation);
 }
 
 // The scene file data/scenes/verify/<name>.toml, resolved as `crushbench run` resolves it.
