@@ -9,6 +9,7 @@
 #include <boost/graph/adjacency_list.hpp>
 #include <boost/graph/connected_components.hpp>
 
+#include "solver/common/constants.h"
 #include "solver/dynamics/world.h"
 #include "validation/stats/goodness_of_fit.h"
 
@@ -196,7 +197,7 @@ double zenith_angle_deg(const Vec3& n) {
   const double r = n.norm();
   if (!std::isfinite(r) || !(r > 0.0)) return kNaN;
   const double c = std::clamp(n.z() / r, -1.0, 1.0);
-  return std::acos(c) * 180.0 / M_PI;
+  return std::acos(c) * 180.0 / kPi;
 }
 
 double legendre_p2(double cos_phi) { return 0.5 * (3.0 * cos_phi * cos_phi - 1.0); }
@@ -219,7 +220,7 @@ ForceAnisotropy force_anisotropy(const std::vector<ContactPairRecord>& contacts,
     const std::size_t k = std::min(nb - 1, static_cast<std::size_t>(std::floor(phi / width)));
     sum[k] += c.normal_force_N;
     ++r.count[k];
-    p2.push_back(legendre_p2(std::cos(phi * M_PI / 180.0)));
+    p2.push_back(legendre_p2(std::cos(phi * kPi / 180.0)));
     fn.push_back(c.normal_force_N);
   }
   r.contacts = static_cast<int>(fn.size());

@@ -37,6 +37,7 @@
 
 #include "app/io/scene_file.h"
 #include "solver/breakage/grain_split.h"
+#include "solver/common/constants.h"
 #include "solver/common/rng.h"
 #include "solver/geometry/mass_properties.h"
 #include "solver/scene/simulation.h"
@@ -126,11 +127,10 @@ inline bool cut_into_cells(const ConvexPolyhedron& whole, int n, std::uint64_t s
 // The compact of the packed bed: a kPrismSides-gon prism of circumradius r and height h on z = 0.
 inline bool make_prism(double r, double h, ConvexPolyhedron& out) {
   const int n = kPrismSides;
-  const double pi = std::acos(-1.0);
   std::vector<Vec3> v;
   for (int ring = 0; ring < 2; ++ring)
     for (int i = 0; i < n; ++i) {
-      const double a = 2.0 * pi * i / n;
+      const double a = 2.0 * kPi * i / n;
       v.emplace_back(r * std::cos(a), r * std::sin(a), ring == 0 ? 0.0 : h);
     }
   std::vector<std::vector<int>> f;
@@ -251,9 +251,8 @@ BenchState make_bench_state(SceneKind kind, int grains, int settle_steps, Tweak 
     }
     double solid = 0.0;
     for (const ConvexPolyhedron& p : made.shapes) solid += compute_mass_properties(p).volume;
-    const double pi = std::acos(-1.0);
     const double r = kPrismRadiusFraction * scene.container.cylinder_radius_m;
-    const double area = 0.5 * kPrismSides * r * r * std::sin(2.0 * pi / kPrismSides);
+    const double area = 0.5 * kPrismSides * r * r * std::sin(2.0 * kPi / kPrismSides);
     ConvexPolyhedron prism;
     if (!make_prism(r, solid / area, prism)) {
       out.why = "prism failed";

@@ -5,6 +5,7 @@
 
 #include <Eigen/Eigenvalues>
 
+#include "solver/common/constants.h"
 #include "solver/geometry/enclosing_sphere.h"
 
 namespace crush {
@@ -83,7 +84,7 @@ GrainMeasures measure_grain(const ConvexPolyhedron& p, double density) {
   }
   g.centroid_diameter = 2.0 * p.max_distance_from(g.mass.centroid);
   g.circumscribed_diameter = circumscribed_diameter(p.vertices(), g.centroid_diameter);
-  g.volume_equivalent_diameter = std::cbrt(6.0 * g.mass.volume / M_PI);
+  g.volume_equivalent_diameter = std::cbrt(6.0 * g.mass.volume / kPi);
   return g;
 }
 

@@ -184,4 +184,16 @@ double ConvexPolyhedron::max_distance_from(const Vec3& c) const {
   return std::sqrt(best);
 }
 
+ConvexPolyhedron make_box(const Vec3& h) {
+  std::vector<Vec3> v = {{-h.x(), -h.y(), -h.z()}, {h.x(), -h.y(), -h.z()}, {h.x(), h.y(), -h.z()},
+                         {-h.x(), h.y(), -h.z()},  {-h.x(), -h.y(), h.z()}, {h.x(), -h.y(), h.z()},
+                         {h.x(), h.y(), h.z()},    {-h.x(), h.y(), h.z()}};
+  const std::vector<std::vector<int>> f = {{0, 3, 2, 1}, {4, 5, 6, 7}, {0, 1, 5, 4},
+                                           {2, 3, 7, 6}, {1, 2, 6, 5}, {0, 4, 7, 3}};
+  ConvexPolyhedron p;
+  if (!(h.x() > 0.0 && h.y() > 0.0 && h.z() > 0.0)) return p;
+  ConvexPolyhedron::from_faces(std::move(v), f, p);
+  return p;
+}
+
 }  // namespace crush

@@ -100,4 +100,9 @@ class ConvexPolyhedron {
   std::vector<int> adjacency_;
 };
 
+// The axis-aligned box with these half-extents, centred on the origin: 8 vertices and 6 quadrilateral faces
+// (counter-clockwise seen from outside). The one box builder of the project (cube and box grains, tests).
+// An empty polyhedron (no vertices) when a half-extent is not > 0.
+ConvexPolyhedron make_box(const Vec3& half_extents);
+
 }  // namespace crush

@@ -6,6 +6,7 @@
 #include <map>
 #include <set>
 
+#include "solver/common/constants.h"
 #include "solver/geometry/enclosing_sphere.h"
 #include "solver/geometry/mass_properties.h"
 #include "solver/geometry/plane_split.h"
@@ -36,7 +37,7 @@ std::vector<FragmentRecord> fragment_table(const World& world) {
     r.generation = b.generation;
     r.volume_m3 = b.volume;
     r.diameter_m = circumscribed_diameter(b.shape->vertices(), b.diameter);
-    r.eq_diameter_m = std::cbrt(6.0 * b.volume / M_PI);
+    r.eq_diameter_m = std::cbrt(6.0 * b.volume / kPi);
     r.coordination = z[i];
     r.position = b.pose.translation;
     out.push_back(r);
@@ -90,7 +91,6 @@ PackingFraction packing_fraction(const World& world) {
   }
   const double h = top - walls.bottom_z;
   if (!(h > 0.0)) return out;
-  constexpr double kPi = 3.14159265358979323846;
   const double area = kPi * walls.cylinder_radius * walls.cylinder_radius;
   const double cut_z = walls.bottom_z + 0.5 * h;
   double below = 0.0;

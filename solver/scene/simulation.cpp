@@ -51,16 +51,6 @@ const char* to_string(BuildStatus s) {
 
 namespace {
 
-ConvexPolyhedron make_box_shape(const Vec3& h) {
-  std::vector<Vec3> v = {{-h.x(), -h.y(), -h.z()}, {h.x(), -h.y(), -h.z()}, {h.x(), h.y(), -h.z()},
-                         {-h.x(), h.y(), -h.z()},  {-h.x(), -h.y(), h.z()}, {h.x(), -h.y(), h.z()},
-                         {h.x(), h.y(), h.z()},    {-h.x(), h.y(), h.z()}};
-  std::vector<std::vector<int>> f = {{0, 3, 2, 1}, {4, 5, 6, 7}, {0, 1, 5, 4}, {2, 3, 7, 6}, {1, 2, 6, 5}, {0, 4, 7, 3}};
-  ConvexPolyhedron p;
-  ConvexPolyhedron::from_faces(v, f, p);
-  return p;
-}
-
 BuildResult failed(const BuildOutcome& why) {
   BuildResult r;
   r.status = why.status;
@@ -88,8 +78,8 @@ SceneGrains make_scene_grains(const Scene& scene, Rng& rng) {
         out.shapes.push_back(h.polyhedron);
         break;
       }
-      case GrainShape::kCube: out.shapes.push_back(make_box_shape(Vec3::Constant(size))); break;
-      case GrainShape::kBox: out.shapes.push_back(make_box_shape(g.half_axes * size)); break;
+      case GrainShape::kCube: out.shapes.push_back(make_box(Vec3::Constant(size))); break;
+      case GrainShape::kBox: out.shapes.push_back(make_box(g.half_axes * size)); break;
     }
   }
   return out;

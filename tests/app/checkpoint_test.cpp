@@ -19,16 +19,6 @@ namespace fs = std::filesystem;
 bool same(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
 bool same(const Vec3& a, const Vec3& b) { return same(a.x(), b.x()) && same(a.y(), b.y()) && same(a.z(), b.z()); }
 
-ConvexPolyhedron box(const Vec3& h) {
-  std::vector<Vec3> v = {{-h.x(), -h.y(), -h.z()}, {h.x(), -h.y(), -h.z()}, {h.x(), h.y(), -h.z()},
-                         {-h.x(), h.y(), -h.z()},  {-h.x(), -h.y(), h.z()}, {h.x(), -h.y(), h.z()},
-                         {h.x(), h.y(), h.z()},    {-h.x(), h.y(), h.z()}};
-  std::vector<std::vector<int>> f = {{0, 3, 2, 1}, {4, 5, 6, 7}, {0, 1, 5, 4}, {2, 3, 7, 6}, {1, 2, 6, 5}, {0, 4, 7, 3}};
-  ConvexPolyhedron p;
-  EXPECT_EQ(ConvexPolyhedron::from_faces(v, f, p), GeometryStatus::kOk);
-  return p;
-}
-
 Checkpoint sample() {
   Checkpoint c;
   c.scene_toml = scene_to_toml(Scene{});
@@ -50,7 +40,7 @@ Checkpoint sample() {
   for (int i = 0; i < 3; ++i) {
     Body b;
     b.id = 3 + i;
-    b.shape = std::make_shared<const ConvexPolyhedron>(box(Vec3(0.01, 0.02 + 1e-3 * i, 0.03)));
+    b.shape = std::make_shared<const ConvexPolyhedron>(make_box(Vec3(0.01, 0.02 + 1e-3 * i, 0.03)));
     b.volume = 1.0 / (7.0 + i);
     b.mass = 2.5 * b.volume;
     b.inertia = Vec3(1e-7, 2e-7, std::nextafter(3e-7, 1.0));

@@ -12,6 +12,7 @@
 
 #include "app/io/atomic_file.h"
 #include "app/io/scene_file.h"
+#include "solver/common/constants.h"
 
 namespace crush::io {
 namespace {
@@ -89,7 +90,7 @@ TEST(Writers, FragmentsCsvHasOneRowPerBody) {
     EXPECT_EQ(std::stoll(f[0]), b.id);
     EXPECT_EQ(std::stod(f[2]), b.volume);
     EXPECT_NEAR(std::stod(f[2]), 8e-6, 1e-18);  // (2 cm)^3
-    EXPECT_NEAR(std::stod(f[4]), std::cbrt(6.0 * 8e-6 / M_PI), 1e-15);
+    EXPECT_NEAR(std::stod(f[4]), std::cbrt(6.0 * 8e-6 / kPi), 1e-15);
     EXPECT_EQ(std::stod(f[8]), b.pose.translation.z());
   }
   // Resting stack: the lower cube touches the plate and the upper cube, the upper one only the lower.

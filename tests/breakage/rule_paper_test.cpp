@@ -3,6 +3,7 @@
 
 #include "breakage_test_shapes.h"
 #include "solver/breakage/breakage_rule.h"
+#include "solver/common/constants.h"
 
 namespace crush {
 namespace {
@@ -16,7 +17,7 @@ class PaperRule : public ::testing::Test {
   }
   StressState compression(double scale) const {
     // n3 at 45 degrees to the rod's axis in the xz plane; sigma1 < 0 so the compression cutoff applies.
-    const Mat3 R = Eigen::AngleAxisd(M_PI / 4, Vec3::UnitY()).toRotationMatrix();
+    const Mat3 R = Eigen::AngleAxisd(kPi / 4, Vec3::UnitY()).toRotationMatrix();
     return test::stress_with_axes(Vec3(-0.05, -0.1, -1.0) * scale * sC(), R);
   }
 };

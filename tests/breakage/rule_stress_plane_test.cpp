@@ -7,6 +7,7 @@
 #include "breakage_test_shapes.h"
 #include "solver/breakage/breakage_rule.h"
 #include "solver/breakage/grain_split.h"
+#include "solver/common/constants.h"
 
 namespace crush {
 namespace {
@@ -65,7 +66,7 @@ TEST(StressPlaneRule, DifferentChildAspectRatioThanPaperOnElongatedGrain) {
 // time: 1/12, 1/24, ... 1/192), paper keeps stubby fragments. Measured: paper 0.321 0.546 0.623 0.325
 // 0.380; stress_plane 0.083 0.042 0.021 0.010 0.005.
 TEST(StressPlaneRule, CascadesIntoSlabsWherePaperDoesNot) {
-  const StressState s = oblique_compression(1e7, M_PI / 4);
+  const StressState s = oblique_compression(1e7, kPi / 4);
   ASSERT_NEAR(std::abs(max_shear_normal(s).x()), 1.0, 1e-12) << "precondition: the lengthwise conjugate";
   double lam_min[2] = {1, 1};
   const char* names[2] = {"paper", "stress_plane"};

@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include "breakage_test_shapes.h"
+#include "solver/common/constants.h"
 #include "solver/geometry/mass_properties.h"
 
 namespace crush {
@@ -43,8 +44,8 @@ TEST(MaxShearNormal, FortyFiveDegreesBetweenN1AndN3) {
   const StressState s = test::stress_with_axes(Vec3(2, 0.5, -4), R);
   const Vec3 n = max_shear_normal(s);
   EXPECT_NEAR(n.norm(), 1.0, kTight);
-  EXPECT_NEAR(test::angle_between_lines(n, R.col(0)), M_PI / 4, 1e-10);
-  EXPECT_NEAR(test::angle_between_lines(n, R.col(2)), M_PI / 4, 1e-10);
+  EXPECT_NEAR(test::angle_between_lines(n, R.col(0)), kPi / 4, 1e-10);
+  EXPECT_NEAR(test::angle_between_lines(n, R.col(2)), kPi / 4, 1e-10);
   EXPECT_NEAR(n.dot(R.col(1)), 0.0, 1e-10);
 }
 

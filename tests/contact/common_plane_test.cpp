@@ -18,11 +18,8 @@ namespace crush {
 namespace {
 
 ConvexPolyhedron box(double hx, double hy, double hz) {
-  std::vector<Vec3> v = {{-hx, -hy, -hz}, {hx, -hy, -hz}, {hx, hy, -hz}, {-hx, hy, -hz},
-                         {-hx, -hy, hz},  {hx, -hy, hz},  {hx, hy, hz},  {-hx, hy, hz}};
-  std::vector<std::vector<int>> f = {{0, 3, 2, 1}, {4, 5, 6, 7}, {0, 1, 5, 4}, {2, 3, 7, 6}, {1, 2, 6, 5}, {0, 4, 7, 3}};
-  ConvexPolyhedron p;
-  EXPECT_EQ(ConvexPolyhedron::from_faces(v, f, p), GeometryStatus::kOk);
+  ConvexPolyhedron p = make_box(Vec3(hx, hy, hz));
+  EXPECT_EQ(p.vertex_count(), 8);
   return p;
 }
 

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include "geometry/test_shapes.h"
+#include "solver/common/constants.h"
 #include "solver/common/rng.h"
 #include "solver/geometry/random_grain.h"
 
@@ -108,7 +109,7 @@ TEST(GrainMeasures, BoxExtentsAndDiameters) {
   expect_rel(g.extents[1], 2.0);
   expect_rel(g.extents[2], 3.0);
   expect_rel(g.circumscribed_diameter, std::sqrt(9.0 + 1.0 + 4.0));
-  expect_rel(g.volume_equivalent_diameter, std::cbrt(6.0 * 6.0 / M_PI));
+  expect_rel(g.volume_equivalent_diameter, std::cbrt(6.0 * 6.0 / kPi));
   // The longest extent lies along x.
   EXPECT_NEAR(std::abs(g.extent_axes.col(2).x()), 1.0, 1e-12);
 }

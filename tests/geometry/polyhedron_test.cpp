@@ -1,5 +1,7 @@
 #include "solver/geometry/polyhedron.h"
 
+#include <cmath>
+
 #include <gtest/gtest.h>
 
 #include "geometry/test_shapes.h"
@@ -21,6 +23,24 @@ TEST(Polyhedron, CubeTopology) {
   EXPECT_EQ(c.support_index({1, 1, 1}), 6);
   EXPECT_EQ(c.face_normal(1), Vec3(0, 0, 1));
   EXPECT_DOUBLE_EQ(c.face_offset(1), 1.0);
+}
+
+// The one box builder: its faces are the six axis planes at the half-extents, and it refuses a flat box.
+TEST(Polyhedron, MakeBox) {
+  const ConvexPolyhedron b = make_box(Vec3(0.5, 1.0, 1.5));
+  ASSERT_EQ(b.vertex_count(), 8);
+  ASSERT_EQ(b.face_count(), 6);
+  for (int f = 0; f < 6; ++f) {
+    const Vec3 n = b.face_normal(f);
+    int axis = 0;
+    n.cwiseAbs().maxCoeff(&axis);
+    EXPECT_EQ(n.cwiseAbs().sum(), 1.0) << f;  // exactly axis-aligned
+    EXPECT_EQ(b.face_offset(f), Vec3(0.5, 1.0, 1.5)[axis]) << f;
+  }
+  for (const Vec3& v : b.vertices()) EXPECT_EQ(v.cwiseAbs(), Vec3(0.5, 1.0, 1.5));
+  EXPECT_EQ(make_box(Vec3(0.5, 0.0, 1.5)).vertex_count(), 0);
+  EXPECT_EQ(make_box(Vec3(-1.0, 1.0, 1.0)).vertex_count(), 0);
+  EXPECT_EQ(make_box(Vec3(std::nan(""), 1.0, 1.0)).vertex_count(), 0);
 }
 
 TEST(Polyhedron, RejectsOpenWrongWoundAndNonConvex) {

@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include "solver/common/constants.h"
 #include "solver/geometry/mass_properties.h"
 
 namespace crush {
@@ -15,7 +16,7 @@ namespace {
 template <class Pred>
 double ellipsoid_area(const Vec3& h, Pred pred, int n = 1500) {
   double area = 0.0;
-  const double dt = M_PI / n, dp = 2.0 * M_PI / n;
+  const double dt = kPi / n, dp = 2.0 * kPi / n;
   for (int i = 0; i < n; ++i) {
     const double t = (i + 0.5) * dt;
     for (int j = 0; j < n; ++j) {

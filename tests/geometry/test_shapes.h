@@ -7,15 +7,8 @@
 
 namespace crush::test {
 
-// Axis-aligned box with half-extents (hx, hy, hz) centred at the origin, faces CCW from outside.
-inline ConvexPolyhedron make_box(double hx, double hy, double hz) {
-  std::vector<Vec3> v = {{-hx, -hy, -hz}, {hx, -hy, -hz}, {hx, hy, -hz}, {-hx, hy, -hz},
-                         {-hx, -hy, hz},  {hx, -hy, hz},  {hx, hy, hz},  {-hx, hy, hz}};
-  std::vector<std::vector<int>> f = {{0, 3, 2, 1}, {4, 5, 6, 7}, {0, 1, 5, 4}, {2, 3, 7, 6}, {1, 2, 6, 5}, {0, 4, 7, 3}};
-  ConvexPolyhedron p;
-  ConvexPolyhedron::from_faces(v, f, p);
-  return p;
-}
+// Axis-aligned box with half-extents (hx, hy, hz) centred at the origin (crush::make_box).
+inline ConvexPolyhedron make_box(double hx, double hy, double hz) { return crush::make_box(Vec3(hx, hy, hz)); }
 
 // Tetrahedron with vertices o, o + a e_x, o + b e_y, o + c e_z.
 inline ConvexPolyhedron make_corner_tetrahedron(double a, double b, double c) {

@@ -6,13 +6,13 @@
 #include <gtest/gtest.h>
 
 #include "solver/breakage/failure_criterion.h"
+#include "solver/common/constants.h"
 #include "solver/scene/observers.h"
 #include "tests/scene/verify_util.h"
 
 namespace crush {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 constexpr double kTol = 1e-12;  // relative: exact formulas, only rounding
 
 Scene cylinder_cubes(int count) {

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstring>
 
+#include "solver/common/constants.h"
 #include "solver/dynamics/world.h"
 #include "validation/gsl_samples.h"
 
@@ -302,7 +303,7 @@ TEST(PackedBedAnisotropy, BinnedProfileOnBinCentres) {
   const double w = 180.0 / kAnisotropyBins;
   double fmax = 0.0;
   for (int k = 0; k < kAnisotropyBins; ++k) {
-    const double phi = (k + 0.5) * w * M_PI / 180.0;
+    const double phi = (k + 0.5) * w * kPi / 180.0;
     const double f = 1.0 + std::cos(phi) * std::cos(phi);
     fmax = std::max(fmax, f);
     c.push_back(contact(2 * k + 1, 2 * k + 2, f, Vec3(std::sin(phi), 0.0, std::cos(phi))));
@@ -311,7 +312,7 @@ TEST(PackedBedAnisotropy, BinnedProfileOnBinCentres) {
   ASSERT_EQ(a.status, Status::kOk);
   for (int k = 0; k < kAnisotropyBins; ++k) {
     const std::size_t b = static_cast<std::size_t>(k);
-    const double phi = a.phi_deg[b] * M_PI / 180.0;
+    const double phi = a.phi_deg[b] * kPi / 180.0;
     EXPECT_EQ(a.count[b], 1);
     EXPECT_NEAR(a.normalised[b], (1.0 + std::cos(phi) * std::cos(phi)) / fmax, 1e-12);
   }

@@ -4,6 +4,7 @@
 
 #include <cmath>
 
+#include "solver/common/constants.h"
 #include "validation/gsl_samples.h"
 
 namespace crush::stats {
@@ -29,7 +30,7 @@ TEST(WeibullMle, RecoversModulusOfThePaperWithinThreeStandardErrors) {
   ASSERT_EQ(f.status, Status::kOk);
   EXPECT_LT(std::fabs(f.shape - 3.0), 3.0 * f.se_shape);
   EXPECT_LT(std::fabs(f.scale - 20.0), 3.0 * f.se_scale);
-  EXPECT_NEAR(f.se_shape, 3.0 * std::sqrt(6.0 / (M_PI * M_PI * 3000.0)), 0.05 * f.se_shape);
+  EXPECT_NEAR(f.se_shape, 3.0 * std::sqrt(6.0 / (kPi * kPi * 3000.0)), 0.05 * f.se_shape);
 }
 
 TEST(WeibullMle, ScaleInvarianceAndNoOverflow) {

@@ -8,6 +8,7 @@
 #include <cmath>
 #include <numeric>
 
+#include "solver/common/constants.h"
 #include "validation/stats/descriptive.h"
 #include "validation/stats/stats_tolerances.h"
 
@@ -74,7 +75,7 @@ double kolmogorov_survival(double lambda) {
   if (!(lambda > 0.0)) return 1.0;
   if (lambda < kKolmogorovSwitch) {
     // P(K <= lambda) = sqrt(2 pi)/lambda sum_{j>=1} exp(-(2j-1)^2 pi^2 / (8 lambda^2)).
-    const double k = -M_PI * M_PI / (8.0 * lambda * lambda);
+    const double k = -kPi * kPi / (8.0 * lambda * lambda);
     double sum = 0.0;
     for (int j = 1; j <= tol::kKolmogorovMaxTerms; ++j) {
       const double odd = static_cast<double>(2 * j - 1);
@@ -82,7 +83,7 @@ double kolmogorov_survival(double lambda) {
       sum += term;
       if (term < tol::kKolmogorovSeriesTerm * sum) break;
     }
-    return 1.0 - std::sqrt(2.0 * M_PI) / lambda * sum;
+    return 1.0 - std::sqrt(2.0 * kPi) / lambda * sum;
   }
   double sum = 0.0;
   double sign = 1.0;

@@ -8,6 +8,8 @@
 #include <cmath>
 #include <memory>
 
+#include "solver/common/constants.h"
+
 namespace crush::stats {
 namespace {
 
@@ -116,8 +118,8 @@ WeibullFit fit_weibull(const std::vector<double>& x, double confidence) {
   fit.shape = m;
   fit.scale = x_max * std::pow(mean_ym, 1.0 / m);
   const double n = static_cast<double>(x.size());
-  fit.se_shape = m * std::sqrt(6.0 / (M_PI * M_PI * n));
-  const double scale_factor = 1.0 + 6.0 * (1.0 - kEulerGamma) * (1.0 - kEulerGamma) / (M_PI * M_PI);
+  fit.se_shape = m * std::sqrt(6.0 / (kPi * kPi * n));
+  const double scale_factor = 1.0 + 6.0 * (1.0 - kEulerGamma) * (1.0 - kEulerGamma) / (kPi * kPi);
   fit.se_scale = fit.scale / m * std::sqrt(scale_factor / n);
   const double z = normal_two_sided_quantile(confidence);
   fit.ci_shape = {m * std::exp(-z * fit.se_shape / m), m * std::exp(z * fit.se_shape / m)};
