@@ -55,7 +55,8 @@ add_library(crush_bullet INTERFACE)
 target_include_directories(crush_bullet SYSTEM INTERFACE ${BULLET_INCLUDE_DIR})
 target_compile_definitions(crush_bullet INTERFACE BT_USE_DOUBLE_PRECISION)
 target_link_libraries(crush_bullet INTERFACE ${BULLET_COLLISION_F64} ${BULLET_LINEARMATH_F64})
-# Siconos numerics: the Debian package's CMake config is awkward (folder siconos-4.5.0); include paths per references.md.
+# Siconos numerics: the Debian package's CMake config is awkward (folder siconos-4.5.0); include paths:
+# docs/reference_codes.md.
 find_path(SICONOS_NUMERICS_INCLUDE_DIR fc3d_Solvers.h PATH_SUFFIXES siconos/numerics REQUIRED)
 find_library(SICONOS_NUMERICS_LIB siconos_numerics REQUIRED)
 get_filename_component(SICONOS_INCLUDE_DIR ${SICONOS_NUMERICS_INCLUDE_DIR} DIRECTORY)

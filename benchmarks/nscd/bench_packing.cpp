@@ -4,8 +4,8 @@
 //
 // The packing: N random 20-vertex hulls of 1 cm (size_m 5 mm) poured into a cylinder whose radius grows
 // as sqrt(N) (about five grain layers at every N), deposited under gravity with the pour's own cheap
-// settings (deposition.dt 5e-4 s, Gauss-Seidel 1e-3 with at most 100 sweeps: the pour is not measured,
-// see README "Cheaper deposition"), until the mean kinetic energy per grain is below 1e-7 J or the
+// settings (deposition.dt 5e-4 s, Gauss-Seidel 1e-3 with at most 100 sweeps: the pour is not measured;
+// README, "Choices the paper leaves open", the Gauss-Seidel entry), until the mean kinetic energy per grain is below 1e-7 J or the
 // deposition time limit (1 s; 0.3 s for N = 10 000, which is then "deposited" only in the sense of
 // having fallen into contact: the counter ke_per_grain says how far it settled). Built once per N and
 // reused by every benchmark and repetition.

@@ -7,7 +7,7 @@
 //   tension:     sigma3 > 0  and  sigma_eff =  sigma1                     > sigma_T*
 //   shear:                        sigma_eff = |sigma1 - sigma_TC sigma3|  > sigma_S*,  sigma_TC = sigma_T / sigma_C
 // The paper writes the shear condition as |sigma1 - sigma_TC sigma3| > |sigma_T| and then says sigma_0 is
-// replaced by sigma_S for shear; physics.md reads this as sigma_S = sigma_T (the shear line then passes
+// replaced by sigma_S for shear; we read this as sigma_S = sigma_T (docs/model.md; the shear line then passes
 // through (sigma1, sigma3) = (sigma_T, 0) and (0, -sigma_C), i.e. Mohr-Coulomb through the uniaxial
 // strengths). sigma_S stays a separate parameter, default sigma_T.
 //

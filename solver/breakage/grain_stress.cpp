@@ -39,7 +39,7 @@ StressState grain_stress(const std::vector<ContactLoad>& contacts, const Vec3& c
       s.status = BreakageStatus::kNonFiniteInput;
       return s;
     }
-    const Vec3 l = c.point - centroid;   // contact vector (physics.md), not the paper's branch vector
+    const Vec3 l = c.point - centroid;   // the contact vector (docs/model.md, "Lever arm")
     sum += l * c.force.transpose();      // Eq. (2): (l (x) F)_ij = l_i F_j
   }
   StressState out = stress_state_from_tensor(sum / volume);

@@ -7,13 +7,13 @@
 // l . F < 0 and the contact adds compression (negative normal stress). A grain squeezed between two
 // plates by a force F (top contact: l_z = z_top - z_c, F_z = -F; bottom: l_z = z_bot - z_c, F_z = +F) gets
 // sigma_zz = -F (z_top - z_bot) / V = -F h / V, which for a prism of cross-section A and height h is -F/A.
-// physics.md writes this as "sigma_zz = F h / V" (a magnitude); the sign here is negative.
+// docs/model.md ("Grain stress") uses its magnitude F h / V; the sign here is negative.
 //
 // Lever arm. The paper calls l_c "the branch vector of the two particles forming the c-th contact"
-// (centre to centre). physics.md uses the contact vector l_c = x_contact - x_centroid instead, which is
+// (centre to centre). This function uses the contact vector l_c = x_contact - x_centroid instead, which is
 // the per-grain (Love-Weber / Bagi) form: it is defined for wall contacts (a wall has no centre), and
 // the centre-to-centre branch vector is the sum of the two grains' contact vectors, so using it per
-// grain would double a grain's stress for equal grains. We follow physics.md. A caller who wants the
+// grain would double a grain's stress for equal grains (docs/model.md, "Lever arm"). A caller who wants the
 // branch-vector reading can pass x_centroid + branch as the contact point.
 //
 // Body forces (gravity) are not contacts and do not enter Eq. (2): a grain resting on a plate is

@@ -4,12 +4,12 @@
 // n_sigma: normal of a maximum-shear plane, (n1 + n3) normalised, n1 and n3 the principal stress axes of
 //   sigma1 and sigma3. The paper writes (n1 + n3)/2; since n_p is normalised only the direction matters,
 //   but the mix weights lambda^beta and 1 - lambda^beta are only the intended convex weights when both
-//   vectors are unit, and |(n1 + n3)/2| = 1/sqrt(2), so we normalise n_sigma first (as physics.md says).
+//   vectors are unit, and |(n1 + n3)/2| = 1/sqrt(2), so we normalise n_sigma first (docs/model.md).
 //   Eigenvectors have no sign: n1 + n3 and n1 - n3 are the two conjugate maximum-shear planes, and the
 //   paper does not say which; we take n1 + n3 with principal_frame's deterministic sign convention.
 // n_long: the principal inertia axis of the smallest moment I3, i.e. the grain's longest direction. The
 //   paper writes "n_1^I = n_3^I defines the axis of smallest rotational moment", a typo: with I1 >= I2 >= I3
-//   the axis of the smallest moment is n_3^I (physics.md reads it so, and so do we). A plane whose
+//   the axis of the smallest moment is n_3^I (docs/model.md, "Split plane"). A plane whose
 //   NORMAL is n_long cuts perpendicular to the longest direction, which is the paper's stated intent
 //   ("elongated particles are more likely to fragment along a plane perpendicular to their longest
 //   direction").

@@ -1,4 +1,7 @@
-// Every tolerance of solver/ in one place, each with its meaning and unit.
+// The tolerances shared by several modules of solver/ (geometry, checkpoints), each with its meaning and
+// unit. A module's own tolerances live beside it: solver/contact/contact_tolerances.h,
+// solver/dynamics/friction_tolerances.h, solver/breakage/breakage_tolerances.h (and crush::stats' in
+// validation/stats/stats_tolerances.h).
 // Lengths are relative to a body's size (its circumscribed diameter d) unless the name says otherwise.
 #pragma once
 

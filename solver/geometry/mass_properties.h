@@ -21,7 +21,7 @@ struct MassProperties {
 // Exact volume, centroid and inertia. density > 0 scales mass and inertia only.
 MassProperties compute_mass_properties(const ConvexPolyhedron& p, double density = 1.0);
 
-// The grain measures of physics.md (Grains).
+// The grain measures of docs/model.md ("Grains and their measures").
 struct GrainMeasures {
   MassProperties mass;
   // Extents of the vertices along the principal axes, sorted a <= b <= c (the paper's aspect

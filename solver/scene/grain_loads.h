@@ -1,9 +1,9 @@
 // The contact loads each grain's stress (Eq. (2)) is built from: for every contact with a compressive
 // impulse, its impulse on each grain and the lever arm l_c the stress multiplies it by.
 //
-// The paper calls l_c "the branch vector of the two particles forming the contact". physics.md reads it
-// as the contact vector x_contact - x_centre (kContact, the default: it is the exact mean stress of a
-// rigid grain in equilibrium, and it covers walls). kBranch takes the paper's words literally: for a
+// The paper calls l_c "the branch vector of the two particles forming the contact". kContact (the
+// default) reads it as the contact vector x_contact - x_centre: the exact mean stress of a rigid grain in
+// equilibrium, defined at walls too (docs/model.md, "Lever arm"). kBranch takes the paper's words literally: for a
 // grain-grain contact the centre-to-centre vector x_other - x_self, for a wall contact the vector to
 // the grain's mirror image, 2 (x_contact - x_centre). For equal grains it roughly doubles the stress, so
 // grains break at about half the load; kept to measure the reading.

@@ -28,8 +28,8 @@ GrainPlacer::Placed GrainPlacer::random(std::size_t index, const Body& body, Rng
   const double r = body.radius;
   Placed out;
   bool ok = false;
-  double height = std::max(kRandomColumnStart * r,
-                           placed_.empty() ? kRandomColumnStart * r : placed_.back().first.z() + kRandomColumnAbove * r);
+  const double start = kRandomColumnStart * r;
+  double height = std::max(start, placed_.empty() ? start : placed_.back().first.z() + kRandomColumnAbove * r);
   for (int attempt = 0; attempt < kRandomAttempts && !ok; ++attempt) {
     if (attempt % kRandomGrowEvery == kRandomGrowEvery - 1) height += r;
     const double rr = (radius_ - r) * std::sqrt(rng.uniform());

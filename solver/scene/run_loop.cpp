@@ -79,13 +79,15 @@ void RunLoop::emit_crossed(RunListener& listener) {
   for (std::size_t k : height_order_)
     if (!state_.height_done[k] && h <= out.snapshot_h_m[k]) {
       state_.height_done[k] = 1;
-      listener.snapshot_crossed(sim_, {SnapshotMark::Kind::kHeight, out.snapshot_h_m[k], height_tag(out.snapshot_h_m[k])});
+      const double h_k = out.snapshot_h_m[k];
+      listener.snapshot_crossed(sim_, {SnapshotMark::Kind::kHeight, h_k, height_tag(h_k)});
     }
   const double load = sim_.plate_load();
   for (std::size_t k : load_order_)
     if (!state_.load_done[k] && load >= out.snapshot_force_N[k]) {
       state_.load_done[k] = 1;
-      listener.snapshot_crossed(sim_, {SnapshotMark::Kind::kLoad, out.snapshot_force_N[k], load_tag(out.snapshot_force_N[k])});
+      const double f_k = out.snapshot_force_N[k];
+      listener.snapshot_crossed(sim_, {SnapshotMark::Kind::kLoad, f_k, load_tag(f_k)});
     }
 }
 

@@ -23,8 +23,8 @@
 namespace crush {
 
 // The lever arm of a contact in a grain's stress Eq. (2) (solver/scene/grain_loads.h): the contact
-// vector x_contact - x_centre (physics.md), or the paper's "branch vector" taken literally (centre to
-// centre; twice the contact vector at a wall).
+// vector x_contact - x_centre, or the paper's "branch vector" taken literally (centre to centre; twice
+// the contact vector at a wall). docs/model.md, "Lever arm".
 enum class StressLever : std::uint8_t { kContact = 0, kBranch = 1 };
 
 enum class Placement : std::uint8_t {
@@ -93,8 +93,8 @@ struct DepositionSpec {
   double kinetic_energy_per_grain = 1e-9;  // J: settled when the mean KE per grain is below this
   int settle_steps = 50;                   // consecutive steps below the threshold
   // The pour need not be as accurate as the loading: its own time step and Gauss-Seidel tolerance and
-  // cap (0 = the loading values time.dt, solver.gs_tolerance, solver.gs_max_iterations). What they cost
-  // in the deposited packing is measured (README, "Cheaper deposition").
+  // cap (0 = the loading values time.dt, solver.gs_tolerance, solver.gs_max_iterations). Why the loading
+  // cannot be made that cheap: README, "Choices the paper leaves open" (the Gauss-Seidel entry).
   double dt = 0.0;
   double gs_tolerance = 0.0;
   int gs_max_iterations = 0;
@@ -105,7 +105,7 @@ struct BreakageSpec {
   std::string rule = "paper";
   double sigma_C = 20e6;        // Pa (Table I)
   double sigma_T = 10e6;        // Pa
-  double sigma_S = 10e6;        // Pa (physics.md: sigma_S = sigma_T)
+  double sigma_S = 10e6;        // Pa (sigma_S = sigma_T: docs/model.md, "Failure criterion")
   double d0 = 0.05;             // m
   double weibull_m = 3.0;
   double pf = 0.6;

@@ -145,7 +145,7 @@ TEST(ContactMethods, BulletClippingGivesTheFaceManifold) {
 
 TEST(ContactMethods, KnownFailureAlignedIdenticalCubes) {
   // Identical cubes, faces exactly aligned, B offset along x by 0.9 (true: normal +x, depth 0.1).
-  // Known failure (references.md, "Hard cases seen"): Bullet GJK-EPA and FCL independent return depth
+  // Known failure (docs/reference_codes.md, "Known hard cases"): Bullet GJK-EPA and FCL independent return depth
   // delta / sqrt(3) with a diagonal normal (54.7 degrees off). This asserts today's behaviour so that a
   // library upgrade that fixes it is noticed (then: move the method to the list of correct ones below).
   const ConvexPolyhedron cube = test::make_box(0.5, 0.5, 0.5);
@@ -169,7 +169,7 @@ TEST(ContactMethods, KnownFailureAlignedIdenticalCubes) {
 }
 
 TEST(ContactMethods, KnownFailureExactlyTouchingAlignedCubes) {
-  // Identical cubes touching face to face (B at x = 1, gap exactly 0). Known (references.md): libccd GJK+EPA
+  // Identical cubes touching face to face (B at x = 1, gap exactly 0). Known (docs/reference_codes.md): libccd GJK+EPA
   // returns a NaN normal when exactly touching; the adapter turns it into kMethodFailed. Measured here too:
   // FCL with libccd says "no collision" while its distance query says "in contact" (min_distance <= 0), which
   // the adapter reports as kMethodFailed rather than choosing one. Asserted as today's behaviour.
@@ -322,7 +322,7 @@ TEST(ContactMethods, RandomPairsSetIsMixed) {
 }
 
 
-// What each method is held to on the 50 pairs, from its known accuracy (references.md) and what was measured
+// What each method is held to on the 50 pairs, from its known accuracy (docs/reference_codes.md) and what was measured
 // here (in brackets: depth error as a fraction of d, normal error in degrees, on 40 overlapping pairs; distance
 // error on the 10 separated pairs for the methods that measure it). A negative bound is not asserted.
 struct Bounds {
@@ -382,8 +382,8 @@ TEST(ContactMethods, RandomPairsLibccdMpr) {
 }
 
 TEST(ContactMethods, RandomPairsBulletClipping) {
-  // Known: the depth is that of the deepest clipped point to one face plane (13-20% off at p99 in
-  // references.md); the axis comes from the face normals of Bullet's own merged hull faces and the edge pairs,
+  // Known: the depth is that of the deepest clipped point to one face plane (13-20% off at p99,
+  // docs/reference_codes.md); the axis comes from the face normals of Bullet's own merged hull faces and the edge pairs,
   // so it is close but not exact [median 2e-4 d, 1e-2 deg; max 2e-2 d, 6e-2 deg]. No distance measured.
   expect_agreement("bullet_clipping", {1e-3, 0.1, 0.05, 1.0, -1.0});
 }

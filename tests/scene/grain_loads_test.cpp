@@ -1,4 +1,4 @@
-// grain_loads: the loads of Eq. (2) with the contact lever (physics.md) and with the paper's branch
+// grain_loads: the loads of Eq. (2) with the contact lever (docs/model.md) and with the paper's branch
 // vector read literally, on two equal cubes stacked on the plate, where both have closed forms.
 #include "solver/scene/grain_loads.h"
 

@@ -7,7 +7,7 @@
 // P_f = 0.6: sigma_C* = 20 MPa (5 cm / d) 0.971 = 97 MPa cm / d in compression, and the shear branch
 // gives the same threshold here), so its slope and prefactor test the stress and the criterion. F_c =
 // |sigma_zz| V / h also depends on the grain's volume per height, i.e. on the vertex count
-// (physics.md): the slope is still -3/m + 2 = 1, the prefactor is not a sharp test.
+// (docs/model.md, "Vertex count"): the slope is still -3/m + 2 = 1, the prefactor is not a sharp test.
 #include <cmath>
 #include <map>
 
@@ -80,9 +80,9 @@ class StrengthScaling final : public ValidationCase {
     // sphere-generated grains is the generating sphere): +-10% is for the off-axis parts of the stress.
     // Measured (reductions_strength_scaling_container.friction_plate, 30 vertices, branch lever): plate
     // friction tilts the principal axes (sigma_1 > 0), so the shear branch fails below sigma_C*: 93.5 MPa cm
-    // at the particle friction 0.3 that the plates use (physics.md), 97.9 with frictionless plates (the
+    // at the particle friction 0.3 that the plates use (docs/model.md), 97.9 with frictionless plates (the
     // paper gives no plate friction). The force prefactor depends on
-    // the vertex count (physics.md), so its tolerance is wide (+-50%) and it is reported, not trusted.
+    // the vertex count (docs/model.md), so its tolerance is wide (+-50%) and it is reported, not trusted.
     const double slope_tol = tier == Tier::kCi ? 0.1 : 0.05;
     res.statistics.push_back(compare("strength_scaling.force_exponent", fig, "slope of log F_c against log d",
                                      ff.exponent, ff.ci_exponent.lo, ff.ci_exponent.hi,
