@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <iostream>
 #include <limits>
 
 #include "validation/gsl_samples.h"
@@ -78,6 +79,89 @@ TEST(LinearFit, WeightedWithEqualWeightsEqualsUnweighted) {
   ASSERT_EQ(c.status, Status::kOk);
   EXPECT_NEAR(c.slope, 1.99, 1e-12);
   EXPECT_EQ(c.n, 5);
+}
+
+// The weighted fit moved from hand-written centred sums to gsl_fit_wlinear + gsl_stats_wtss. Its values equal
+// those of the former arithmetic (kept here as the oracle, as it was) to 1e-12 relative on random data of
+// three scales, with zero weights, for both weight kinds; a larger difference would be a different formula,
+// not rounding (the two round the same sums in another order: ~1e-15 relative here).
+struct LegacyFit {
+  double intercept, slope, se_intercept, se_slope, cov, r_squared, residual_std;
+};
+LegacyFit legacy_weighted(const std::vector<double>& x, const std::vector<double>& y, const std::vector<double>& w,
+                          bool inverse_variance) {
+  double sum_w = 0.0, sum_wx = 0.0, sum_wy = 0.0;
+  int n = 0;
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    if (w[i] == 0.0) continue;
+    ++n;
+    sum_w += w[i];
+    sum_wx += w[i] * x[i];
+    sum_wy += w[i] * y[i];
+  }
+  const double x_mean = sum_wx / sum_w, y_mean = sum_wy / sum_w;
+  double sxx = 0.0, sxy = 0.0, syy = 0.0;
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    if (w[i] == 0.0) continue;
+    const double dx = x[i] - x_mean, dy = y[i] - y_mean;
+    sxx += w[i] * dx * dx;
+    sxy += w[i] * dx * dy;
+    syy += w[i] * dy * dy;
+  }
+  LegacyFit f{};
+  f.slope = sxy / sxx;
+  f.intercept = y_mean - f.slope * x_mean;
+  double ss_res = 0.0;
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    if (w[i] == 0.0) continue;
+    const double r = y[i] - f.intercept - f.slope * x[i];
+    ss_res += w[i] * r * r;
+  }
+  const double dof = n - 2.0;
+  const double s2 = inverse_variance ? 1.0 : ss_res / dof;
+  f.residual_std = std::sqrt(ss_res / dof);
+  f.se_slope = std::sqrt(s2 / sxx);
+  f.se_intercept = std::sqrt(s2 * (1.0 / sum_w + x_mean * x_mean / sxx));
+  f.cov = -x_mean * s2 / sxx;
+  f.r_squared = 1.0 - ss_res / syy;
+  return f;
+}
+
+TEST(LinearFit, WeightedFitByGslEqualsTheFormerArithmeticTo1e12) {
+  GslRng rng(4242);
+  int compared = 0;
+  double worst = 0.0;
+  for (double scale : {1e-3, 1.0, 1e4}) {
+    for (int trial = 0; trial < 20; ++trial) {
+      const int n = 5 + trial;
+      std::vector<double> x, y, w;
+      for (int i = 0; i < n; ++i) {
+        x.push_back(scale * (0.3 * i + gsl_rng_uniform(rng.get())));
+        y.push_back(scale * (2.0 - 0.7 * x.back() / scale + 0.2 * gsl_ran_gaussian(rng.get(), 1.0)));
+        w.push_back(i % 7 == 3 ? 0.0 : 0.1 + 5.0 * gsl_rng_uniform(rng.get()));
+      }
+      for (const WeightKind kind : {WeightKind::kRelative, WeightKind::kInverseVariance}) {
+        const LineFit g = fit_line_weighted(x, y, w, kind);
+        ASSERT_EQ(g.status, Status::kOk);
+        const LegacyFit l = legacy_weighted(x, y, w, kind == WeightKind::kInverseVariance);
+        const auto rel = [&](double a, double b) {
+          const double r = std::fabs(a - b) / std::fmax(std::fabs(b), 1e-300);
+          worst = std::fmax(worst, r);
+          return r;
+        };
+        EXPECT_LE(rel(g.intercept, l.intercept), 1e-12) << scale << " " << trial;
+        EXPECT_LE(rel(g.slope, l.slope), 1e-12) << scale << " " << trial;
+        EXPECT_LE(rel(g.se_intercept, l.se_intercept), 1e-12) << scale << " " << trial;
+        EXPECT_LE(rel(g.se_slope, l.se_slope), 1e-12) << scale << " " << trial;
+        EXPECT_LE(rel(g.cov_intercept_slope, l.cov), 1e-12) << scale << " " << trial;
+        EXPECT_LE(rel(g.r_squared, l.r_squared), 1e-12) << scale << " " << trial;
+        EXPECT_LE(rel(g.residual_std, l.residual_std), 1e-12) << scale << " " << trial;
+        ++compared;
+      }
+    }
+  }
+  EXPECT_EQ(compared, 120);
+  std::cout << "largest relative difference over 120 fits x 7 values: " << worst << "\n";
 }
 
 TEST(LinearFit, InverseVarianceWeightsRecoverHeteroscedasticLine) {
