@@ -37,6 +37,7 @@
 
 #include "app/io/scene_file.h"
 #include "solver/breakage/grain_split.h"
+#include "solver/common/constants.h"
 #include "solver/common/rng.h"
 #include "solver/geometry/mass_properties.h"
 #include "solver/scene/simulation.h"
@@ -126,11 +127,10 @@ inline bool cut_into_cells(const ConvexPolyhedron& whole, int n, std::uint64_t s
 // The compact of the packed bed: a kPrismSides-gon prism of circumradius r and height h on z = 0.
 inline bool make_prism(double r, double h, ConvexPolyhedron& out) {
   const int n = kPrismSides;
-  const double pi = std::acos(-1.0);
   std::vector<Vec3> v;
   for (int ring = 0; ring < 2; ++ring)
     for (int i = 0; i < n; ++i) {
-      const double a = 2.0 * pi * i / n;
+      const double a = 2.0 * kPi * i / n;
       v.emplace_back(r * std::cos(a), r * std::sin(a), ring == 0 ? 0.0 : h);
     }
   std::vector<std::vector<int>> f;
@@ -157,12 +157,13 @@ struct BenchState {
 };
 
 inline bool build_sim(const Scene& s, BenchState& out) {
-  const BuildStatus bs = Simulation::build(s, out.sim, out.why);
-  if (bs != BuildStatus::kOk) {
-    out.why = std::string("build: ") + to_string(bs) + ": " + out.why;
+  BuildResult built = Simulation::build(s);
+  if (!built.ok()) {
+    out.why = std::string("build: ") + to_string(built.status) + ": " + built.message;
     out.sim.reset();
     return false;
   }
+  out.sim = std::move(built.simulation);
   return true;
 }
 
@@ -243,13 +244,15 @@ BenchState make_bench_state(SceneKind kind, int grains, int settle_steps, Tweak 
   } else {
     // Solid volume of the scene's grains (same seed, same generator as the run).
     Rng rng(scene.seed);
-    std::vector<ConvexPolyhedron> shapes;
-    if (make_scene_grains(scene, rng, shapes, out.why) != BuildStatus::kOk) return out;
+    const SceneGrains made = make_scene_grains(scene, rng);
+    if (!made.ok()) {
+      out.why = made.message;
+      return out;
+    }
     double solid = 0.0;
-    for (const ConvexPolyhedron& p : shapes) solid += compute_mass_properties(p).volume;
-    const double pi = std::acos(-1.0);
+    for (const ConvexPolyhedron& p : made.shapes) solid += compute_mass_properties(p).volume;
     const double r = kPrismRadiusFraction * scene.container.cylinder_radius_m;
-    const double area = 0.5 * kPrismSides * r * r * std::sin(2.0 * pi / kPrismSides);
+    const double area = 0.5 * kPrismSides * r * r * std::sin(2.0 * kPi / kPrismSides);
     ConvexPolyhedron prism;
     if (!make_prism(r, solid / area, prism)) {
       out.why = "prism failed";

@@ -19,16 +19,6 @@ namespace fs = std::filesystem;
 bool same(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
 bool same(const Vec3& a, const Vec3& b) { return same(a.x(), b.x()) && same(a.y(), b.y()) && same(a.z(), b.z()); }
 
-ConvexPolyhedron box(const Vec3& h) {
-  std::vector<Vec3> v = {{-h.x(), -h.y(), -h.z()}, {h.x(), -h.y(), -h.z()}, {h.x(), h.y(), -h.z()},
-                         {-h.x(), h.y(), -h.z()},  {-h.x(), -h.y(), h.z()}, {h.x(), -h.y(), h.z()},
-                         {h.x(), h.y(), h.z()},    {-h.x(), h.y(), h.z()}};
-  std::vector<std::vector<int>> f = {{0, 3, 2, 1}, {4, 5, 6, 7}, {0, 1, 5, 4}, {2, 3, 7, 6}, {1, 2, 6, 5}, {0, 4, 7, 3}};
-  ConvexPolyhedron p;
-  EXPECT_EQ(ConvexPolyhedron::from_faces(v, f, p), GeometryStatus::kOk);
-  return p;
-}
-
 Checkpoint sample() {
   Checkpoint c;
   c.scene_toml = scene_to_toml(Scene{});
@@ -50,7 +40,7 @@ Checkpoint sample() {
   for (int i = 0; i < 3; ++i) {
     Body b;
     b.id = 3 + i;
-    b.shape = std::make_shared<const ConvexPolyhedron>(box(Vec3(0.01, 0.02 + 1e-3 * i, 0.03)));
+    b.shape = std::make_shared<const ConvexPolyhedron>(make_box(Vec3(0.01, 0.02 + 1e-3 * i, 0.03)));
     b.volume = 1.0 / (7.0 + i);
     b.mass = 2.5 * b.volume;
     b.inertia = Vec3(1e-7, 2e-7, std::nextafter(3e-7, 1.0));
@@ -80,13 +70,13 @@ Checkpoint sample() {
   c.events = {e, e};
   c.events[1].split_done = false;
   c.events[1].split_status = SplitStatus::kPartBelowMinVolume;
-  c.runner.resume_phase = Phase::kLoading;
   c.runner.timeseries_rows = 42;
-  c.runner.last_timeseries_step = 700;
-  c.runner.snapshot_h_done = {1, 0};
-  c.runner.snapshot_force_done = {0};
+  c.runner.loop.last_row_step = 700;
+  c.runner.loop.height_done = {1, 0};
+  c.runner.loop.load_done = {0};
   c.runner.vtk_frames = {{100, 0.1}, {200, 0.2}};
-  c.runner.counters = {777, 5000, 40, 3, 1e-9, 9000, 2, 1, 12.5};
+  c.runner.loop.counters = {777, 5000, 40, 3, 1e-9, 9000, 2, 1};
+  c.runner.wall_time_s = 12.5;
   return c;
 }
 
@@ -126,9 +116,12 @@ TEST(Checkpoint, RoundTripIsBitExact) {
   EXPECT_EQ(b.events[0].mode, FailureMode::kTension);
   EXPECT_FALSE(b.events[1].split_done);
   EXPECT_EQ(b.events[1].split_status, SplitStatus::kPartBelowMinVolume);
-  EXPECT_EQ(b.runner.snapshot_h_done, a.runner.snapshot_h_done);
+  EXPECT_EQ(b.runner.loop.height_done, a.runner.loop.height_done);
+  EXPECT_EQ(b.runner.loop.load_done, a.runner.loop.load_done);
+  EXPECT_EQ(b.runner.loop.last_row_step, 700);
   EXPECT_EQ(b.runner.vtk_frames.size(), 2u);
-  EXPECT_EQ(b.runner.counters.total_gs_iterations, 5000);
+  EXPECT_EQ(b.runner.loop.counters.total_gs_iterations, 5000);
+  EXPECT_EQ(b.runner.wall_time_s, 12.5);
   EXPECT_EQ(b.runner.timeseries_rows, 42);
 }
 
@@ -164,6 +157,12 @@ TEST(Checkpoint, DamagedFilesAreRefused) {
   EXPECT_NE(decode_checkpoint(good.substr(0, good.size() - 9), out, why), CheckpointStatus::kOk);
   EXPECT_EQ(decode_checkpoint("", out, why), CheckpointStatus::kBadMagic);
   EXPECT_EQ(decode_checkpoint(good.substr(0, 10), out, why), CheckpointStatus::kTruncated);
+}
+
+std::unique_ptr<Simulation> build_ok(const Scene& s) {
+  BuildResult built = Simulation::build(s);
+  EXPECT_EQ(built.status, BuildStatus::kOk) << built.message;
+  return std::move(built.simulation);
 }
 
 // The checkpoint the runner would write for `sim` (Run::checkpoint without the runner state).
@@ -206,9 +205,8 @@ bool continue_from_checkpoint(bool warm, bool restore_warm) {
   s.time.dt = 1e-4;
   s.solver.brute_force_pairs = true;
   s.solver.warm_start = warm;
-  std::unique_ptr<Simulation> a, b;
+  std::unique_ptr<Simulation> a = build_ok(s), b;
   std::string why;
-  EXPECT_EQ(Simulation::build(s, a, why), BuildStatus::kOk) << why;
   for (int i = 0; i < 30; ++i) a->step();  // the stack settles on the plate
   EXPECT_GT(a->world().contacts().size(), 0u);  // so the continuation exercises the contact solver
   const Checkpoint ck = checkpoint_of(*a, s);
@@ -222,7 +220,7 @@ bool continue_from_checkpoint(bool warm, bool restore_warm) {
   EXPECT_EQ(back.warm.planes.size(), ck.warm.planes.size());
   Scene s2;
   apply_scene_toml(s2, back.scene_toml, "checkpoint", "", false);
-  EXPECT_EQ(Simulation::build(s2, b, why), BuildStatus::kOk) << why;
+  b = build_ok(s2);
   // The shapes made by make_body carry rotated planes; the fresh build has the same objects.
   for (std::size_t i = 0; i < back.bodies.size(); ++i)
     if (!back.planes_exact[i]) back.bodies[i].shape = b->world().bodies()[i].shape;
@@ -259,9 +257,9 @@ TEST(Checkpoint, ContinuationAfterASplitIsBitIdentical) {
   s.time.dt = 1e-4;
   s.solver.brute_force_pairs = true;
   s.solver.warm_start = true;
-  std::unique_ptr<Simulation> a, b;
+  std::unique_ptr<Simulation> a = build_ok(s), b;
+  ASSERT_TRUE(a);
   std::string why;
-  ASSERT_EQ(Simulation::build(s, a, why), BuildStatus::kOk) << why;
   for (int i = 0; i < 20; ++i) a->step();
   // Split the grain through its centroid by a tilted plane; both halves keep its velocities.
   const Body parent = a->world().bodies()[0];
@@ -287,7 +285,8 @@ TEST(Checkpoint, ContinuationAfterASplitIsBitIdentical) {
   }
   Scene s2;
   apply_scene_toml(s2, back.scene_toml, "checkpoint", "", false);
-  ASSERT_EQ(Simulation::build(s2, b, why), BuildStatus::kOk) << why;
+  b = build_ok(s2);
+  ASSERT_TRUE(b);
   b->restore(back.sim, back.world, back.bodies, back.events);
   b->mutable_world().restore_warm_start(back.warm);
   for (int i = 0; i < 40; ++i) {

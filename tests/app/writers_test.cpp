@@ -12,6 +12,7 @@
 
 #include "app/io/atomic_file.h"
 #include "app/io/scene_file.h"
+#include "solver/common/constants.h"
 
 namespace crush::io {
 namespace {
@@ -50,9 +51,9 @@ std::unique_ptr<Simulation> stacked_cubes(int steps) {
   s.deposition.enabled = false;
   s.time.dt = 1e-4;
   s.solver.brute_force_pairs = true;
-  std::unique_ptr<Simulation> sim;
-  std::string why;
-  EXPECT_EQ(Simulation::build(s, sim, why), BuildStatus::kOk) << why;
+  BuildResult built = Simulation::build(s);
+  EXPECT_EQ(built.status, BuildStatus::kOk) << built.message;
+  std::unique_ptr<Simulation> sim = std::move(built.simulation);
   for (int i = 0; i < steps; ++i) sim->step();
   return sim;
 }
@@ -70,7 +71,8 @@ TEST(Writers, FormatDoubleRoundTrips) {
 TEST(Writers, Tags) {
   EXPECT_EQ(height_tag(0.03), "h0.0300m");
   EXPECT_EQ(height_tag(0.0125), "h0.0125m");
-  EXPECT_EQ(force_tag(54000.0), "F54000N");
+  EXPECT_EQ(load_tag(54000.0), "F54000N");
+  EXPECT_EQ(load_tag(7.5e3), "F7500N");
   EXPECT_EQ(wall_name(kBottomPlate), "bottom");
   EXPECT_EQ(wall_name(kTopPlate), "top");
   EXPECT_EQ(wall_name(kCylinder), "cylinder");
@@ -88,7 +90,7 @@ TEST(Writers, FragmentsCsvHasOneRowPerBody) {
     EXPECT_EQ(std::stoll(f[0]), b.id);
     EXPECT_EQ(std::stod(f[2]), b.volume);
     EXPECT_NEAR(std::stod(f[2]), 8e-6, 1e-18);  // (2 cm)^3
-    EXPECT_NEAR(std::stod(f[4]), std::cbrt(6.0 * 8e-6 / M_PI), 1e-15);
+    EXPECT_NEAR(std::stod(f[4]), std::cbrt(6.0 * 8e-6 / kPi), 1e-15);
     EXPECT_EQ(std::stod(f[8]), b.pose.translation.z());
   }
   // Resting stack: the lower cube touches the plate and the upper cube, the upper one only the lower.

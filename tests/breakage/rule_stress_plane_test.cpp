@@ -7,6 +7,7 @@
 #include "breakage_test_shapes.h"
 #include "solver/breakage/breakage_rule.h"
 #include "solver/breakage/grain_split.h"
+#include "solver/common/constants.h"
 
 namespace crush {
 namespace {
@@ -23,7 +24,7 @@ double aspect_ratio(const ConvexPolyhedron& p) {
 }
 
 TEST(StressPlaneRule, PlaneIsTheStressPlaneWhateverShapeOrBeta) {
-  BreakageParams p;
+  BreakageParams p = test::table1_params();
   p.beta = 7.0;  // ignored by this rule
   const MadeRule r = make_breakage_rule("stress_plane", p);
   ASSERT_EQ(r.status, BreakageStatus::kOk);
@@ -47,7 +48,7 @@ TEST(StressPlaneRule, DifferentChildAspectRatioThanPaperOnElongatedGrain) {
   double lam[2] = {0, 0};
   const char* names[2] = {"paper", "stress_plane"};
   for (int k = 0; k < 2; ++k) {
-    const BreakDecision d = make_breakage_rule(names[k]).rule->decide(rod, s, rng);
+    const BreakDecision d = make_breakage_rule(names[k], test::table1_params()).rule->decide(rod, s, rng);
     ASSERT_TRUE(d.breaks) << names[k];
     const GrainSplit split = split_grain(rod_shape, Vec3::Zero(), Vec3::Zero(), 0, d.plane_normal, 0.0);
     ASSERT_EQ(split.status, BreakageStatus::kOk) << names[k];
@@ -65,12 +66,12 @@ TEST(StressPlaneRule, DifferentChildAspectRatioThanPaperOnElongatedGrain) {
 // time: 1/12, 1/24, ... 1/192), paper keeps stubby fragments. Measured: paper 0.321 0.546 0.623 0.325
 // 0.380; stress_plane 0.083 0.042 0.021 0.010 0.005.
 TEST(StressPlaneRule, CascadesIntoSlabsWherePaperDoesNot) {
-  const StressState s = oblique_compression(1e7, M_PI / 4);
+  const StressState s = oblique_compression(1e7, kPi / 4);
   ASSERT_NEAR(std::abs(max_shear_normal(s).x()), 1.0, 1e-12) << "precondition: the lengthwise conjugate";
   double lam_min[2] = {1, 1};
   const char* names[2] = {"paper", "stress_plane"};
   for (int k = 0; k < 2; ++k) {
-    const MadeRule rule = make_breakage_rule(names[k]);
+    const MadeRule rule = make_breakage_rule(names[k], test::table1_params());
     ConvexPolyhedron g = test::make_box(1, 1, 6);
     Rng rng(1);
     for (int gen = 0; gen < 5; ++gen) {
