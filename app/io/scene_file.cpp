@@ -606,10 +606,35 @@ std::vector<Key> make_keys() {
   // [solver]
   keys.push_back(number_key("solver.friction", CRUSH_ACC(solver.friction), Range::kNonNegative, "-",
                             "grain-grain Coulomb friction mu (single grain 0.3, packed bed 0.4)"));
+  keys.push_back(enum_key("solver.method", CRUSH_ACC(solver.method),
+                          std::vector<std::pair<std::string, FrictionMethod>>{
+                              {"gauss_seidel", FrictionMethod::kGaussSeidel}, {"prox_newton", FrictionMethod::kProxNewton}},
+                          "the contact solve: gauss_seidel (nonlinear Gauss-Seidel, exact local solves), prox_newton "
+                          "(Gauss-Seidel warm-up, then proximal Newton steps: solver/dynamics/prox_newton.h)"));
   keys.push_back(number_key("solver.gs_tolerance", CRUSH_ACC(solver.gs_tolerance), Range::kPositive, "-",
-                            "Gauss-Seidel stop: the friction-contact residual relative to the impulses"));
+                            "the contact solve stops when Siconos' error measure fc3d_error (relative) is below this"));
   keys.push_back(integer_key("solver.gs_max_iterations", CRUSH_ACC(solver.gs_max_iterations), 1, INT_MAX, "-",
                              "Gauss-Seidel sweeps per step at most (steps that reach it are counted, not hidden)"));
+  keys.push_back(enum_key("solver.gs_order", CRUSH_ACC(solver.gs_order),
+                          std::vector<std::pair<std::string, SweepOrder>>{{"forward", SweepOrder::kForward},
+                                                                          {"symmetric", SweepOrder::kSymmetric}},
+                          "Gauss-Seidel sweep order: forward (as Siconos NSGS) or symmetric (forward and backward "
+                          "alternate)"));
+  keys.push_back(number_key("solver.newton_warmup_tolerance", CRUSH_ACC(solver.newton_warmup_tolerance),
+                            Range::kPositive, "-",
+                            "prox_newton: the Gauss-Seidel warm-up stops at this error (or newton_warmup_sweeps)"));
+  keys.push_back(integer_key("solver.newton_warmup_sweeps", CRUSH_ACC(solver.newton_warmup_sweeps), 0, INT_MAX, "-",
+                             "prox_newton: Gauss-Seidel warm-up sweeps per step at most"));
+  keys.push_back(integer_key("solver.newton_max_iterations", CRUSH_ACC(solver.newton_max_iterations), 1, INT_MAX, "-",
+                             "prox_newton: Newton iterations (sparse factorisations) per step at most (steps that "
+                             "reach it are counted, not hidden)"));
+  keys.push_back(enum_key("solver.newton_inner", CRUSH_ACC(solver.newton_inner),
+                          std::vector<std::pair<std::string, BodyInnerSolver>>{
+                              {"hybrid", BodyInnerSolver::kHybrid},
+                              {"alart_curnier", BodyInnerSolver::kAlartCurnier},
+                              {"augmented_lagrangian", BodyInnerSolver::kPrimalAugmentedLagrangian}},
+                          "prox_newton: the inner solve of its proximal steps (hybrid: Alart-Curnier, and the "
+                          "augmented Lagrangian after four stalls)"));
   keys.push_back(number_key("solver.contact_margin", CRUSH_ACC(solver.contact_margin), Range::kNonNegative,
                             "fraction of d",
                             "a contact point enters the problem when its gap is below this fraction of the smaller "

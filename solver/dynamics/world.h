@@ -109,7 +109,7 @@ struct WorldParams {
   // The contact solve (solver/dynamics/friction_solver.h): method, sweep order, and the Newton method's
   // warm-up and cap (set by the scene: solver.method, solver.gs_order, solver.newton_*).
   FrictionMethod solver_method = FrictionMethod::kGaussSeidel;
-  SweepOrder gs_order = SweepOrder::kSymmetric;
+  SweepOrder gs_order = SweepOrder::kForward;
   double newton_warmup_tolerance = kUnset;
   int newton_warmup_sweeps = 0;
   int newton_max_iterations = 0;

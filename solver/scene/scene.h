@@ -19,6 +19,7 @@
 
 #include "solver/breakage/diameter_measure.h"
 #include "solver/common/types.h"
+#include "solver/dynamics/friction_solver.h"
 
 namespace crush {
 
@@ -137,8 +138,18 @@ struct OutputSpec {
 
 struct SolverSpec {
   double friction = 0.3;         // particle friction mu (single grain 0.3, packed bed 0.4)
+  // The contact solve (solver/dynamics/friction_solver.h): its method, its tolerance on Siconos' error
+  // measure, the Gauss-Seidel sweep cap (of the method, or of the Newton method's warm-up) and order.
+  FrictionMethod method = FrictionMethod::kGaussSeidel;
   double gs_tolerance = 1e-8;
   int gs_max_iterations = 2000;
+  SweepOrder gs_order = SweepOrder::kSymmetric;
+  // prox_newton: the Gauss-Seidel warm-up (to this error, at most this many sweeps), the cap on Newton
+  // iterations per step, and the inner solver of its proximal steps.
+  double newton_warmup_tolerance = 1e-4;
+  int newton_warmup_sweeps = 50;
+  int newton_max_iterations = 200;
+  BodyInnerSolver newton_inner = BodyInnerSolver::kHybrid;
   double contact_margin = 0.05;  // fraction of d
   bool brute_force_pairs = false;
   bool warm_start = true;

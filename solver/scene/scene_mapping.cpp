@@ -30,6 +30,12 @@ WorldParams world_params(const Scene& scene, Phase phase) {
   p.warm_start = scene.solver.warm_start;
   p.narrow_phase.warm_start = scene.solver.warm_start;
   p.threads = scene.solver.threads;
+  p.solver_method = scene.solver.method;
+  p.gs_order = scene.solver.gs_order;
+  p.newton_warmup_tolerance = scene.solver.newton_warmup_tolerance;
+  p.newton_warmup_sweeps = scene.solver.newton_warmup_sweeps;
+  p.newton_max_iterations = scene.solver.newton_max_iterations;
+  p.newton_inner = scene.solver.newton_inner;
   return p;
 }
 

@@ -353,8 +353,8 @@ TEST(CmdRun, BadInvocationsExitTwoWithoutOutput) {
   EXPECT_FALSE(fs::exists(dir + "/damaged/summary.json"));
 }
 
-// output.export_fclib: the problems of the listed steps as FCLIB files that read back (3 cubes resting:
-// 14 to 16 contact points, each a 3 x 3 block).
+// output.export_fclib: the problems of the listed steps as FCLIB files (global form) that read back (3 cubes
+// resting: 14 to 16 contact points).
 TEST(CmdRun, ExportsFclibProblems) {
   const std::string dir = temp_dir("fclib");
   const std::string scene = write(dir + "/cubes.toml", kCubes);
@@ -362,8 +362,13 @@ TEST(CmdRun, ExportsFclibProblems) {
                                 "--set \"output.export_fclib_steps=[5, 10]\"");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   for (const char* f : {"/o/fclib/step_00000005.hdf5", "/o/fclib/step_00000010.hdf5"}) {
-    crush::FrictionContactProblem p;
-    ASSERT_EQ(crush::read_fclib_local(dir + f, p), crush::FclibStatus::kOk) << f;
+    // The world's problems are written in the global form (M, H, w): read back, they convert to the local
+    // form and to the body form the world solves.
+    const crush::FclibFile file = crush::read_fclib(dir + f);
+    ASSERT_EQ(file.status, crush::FclibStatus::kOk) << f;
+    EXPECT_EQ(file.form, crush::FclibForm::kGlobal) << f;
+    const crush::FrictionContactProblem& p = file.problem;
+    EXPECT_FALSE(p.body_form.empty()) << f;
     EXPECT_GT(p.contacts, 0) << f;
     EXPECT_EQ(p.q.size(), 3 * p.contacts);
     EXPECT_EQ(static_cast<int>(p.mu.size()), p.contacts);

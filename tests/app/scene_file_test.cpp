@@ -148,6 +148,12 @@ brute_force_pairs = true
 warm_start = false
 threads = 2
 overlap_recovery = 0.25
+method = "prox_newton"
+gs_order = "forward"
+newton_warmup_tolerance = 1e-3
+newton_warmup_sweeps = 12
+newton_max_iterations = 150
+newton_inner = "augmented_lagrangian"
 )";
 
 TEST(SceneFile, EveryKeyIsRead) {
@@ -224,6 +230,12 @@ TEST(SceneFile, EveryKeyIsRead) {
   EXPECT_FALSE(s.solver.warm_start);
   EXPECT_EQ(s.solver.threads, 2);
   EXPECT_EQ(s.solver.overlap_recovery, 0.25);
+  EXPECT_EQ(s.solver.method, FrictionMethod::kProxNewton);
+  EXPECT_EQ(s.solver.gs_order, SweepOrder::kForward);
+  EXPECT_EQ(s.solver.newton_warmup_tolerance, 1e-3);
+  EXPECT_EQ(s.solver.newton_warmup_sweeps, 12);
+  EXPECT_EQ(s.solver.newton_max_iterations, 150);
+  EXPECT_EQ(s.solver.newton_inner, BodyInnerSolver::kPrimalAugmentedLagrangian);
   EXPECT_NO_THROW(validate_scene(s, "scene test.toml"));
 }
 

@@ -33,6 +33,12 @@ Scene distinct_scene() {
   s.solver.brute_force_pairs = true;
   s.solver.warm_start = false;
   s.solver.threads = 3;
+  s.solver.method = FrictionMethod::kProxNewton;
+  s.solver.gs_order = SweepOrder::kForward;
+  s.solver.newton_warmup_tolerance = 3e-3;
+  s.solver.newton_warmup_sweeps = 17;
+  s.solver.newton_max_iterations = 321;
+  s.solver.newton_inner = BodyInnerSolver::kAlartCurnier;
   s.deposition.dt = 4e-4;
   s.deposition.gs_tolerance = 2e-3;
   s.deposition.gs_max_iterations = 55;
@@ -67,6 +73,12 @@ TEST(SceneMapping, WorldParamsFromTheirKeys) {
   EXPECT_FALSE(p.warm_start);
   EXPECT_FALSE(p.narrow_phase.warm_start);  // one key for both warm starts
   EXPECT_EQ(p.threads, 3);
+  EXPECT_EQ(p.solver_method, FrictionMethod::kProxNewton);
+  EXPECT_EQ(p.gs_order, SweepOrder::kForward);
+  EXPECT_EQ(p.newton_warmup_tolerance, 3e-3);
+  EXPECT_EQ(p.newton_warmup_sweeps, 17);
+  EXPECT_EQ(p.newton_max_iterations, 321);
+  EXPECT_EQ(p.newton_inner, BodyInnerSolver::kAlartCurnier);
   // Not scene keys: the solver's own settings stay as the solver has them.
   EXPECT_EQ(p.gs_relaxation, WorldParams{}.gs_relaxation);
 }
