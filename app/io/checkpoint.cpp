@@ -260,7 +260,7 @@ void put_warm(Writer& w, const World::WarmStartState& ws) {
     w.put_vec3(c.normal_in_a);
     w.put(c.feature_a);
     w.put(c.feature_b);
-    w.put(c.feature_kind);
+    w.put(static_cast<std::int32_t>(c.feature_kind));
     w.put(c.simplex_count);
     w.put(c.simplex_a);
     w.put(c.simplex_b);
@@ -299,7 +299,10 @@ void get_warm(Reader& r, World::WarmStartState& ws) {
     c.normal_in_a = r.get_vec3("warm.planes");
     c.feature_a = r.get<std::int32_t>("warm.planes");
     c.feature_b = r.get<std::int32_t>("warm.planes");
-    c.feature_kind = r.get<std::int32_t>("warm.planes");
+    const auto feature_kind = r.get<std::int32_t>("warm.planes.feature_kind");
+    if (feature_kind < 0 || feature_kind > static_cast<std::int32_t>(kLastCommonPlaneFeature))
+      throw ReadFailure{CheckpointStatus::kCorrupt, "warm.planes.feature_kind"};
+    c.feature_kind = static_cast<CommonPlaneFeature>(feature_kind);
     c.simplex_count = r.get<std::int32_t>("warm.planes");
     c.simplex_a = r.get<decltype(c.simplex_a)>("warm.planes");
     c.simplex_b = r.get<decltype(c.simplex_b)>("warm.planes");

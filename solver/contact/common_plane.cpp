@@ -57,7 +57,7 @@ void store_polytope(const cp::EpaPolytope& poly, CommonPlaneCache& c) {
       if (map[v] < 0) map[v] = nv++;
   }
   if (nv > CommonPlaneCache::kMaxPolytopeVertices || nf > CommonPlaneCache::kMaxPolytopeFaces) {
-    c.feature_kind = 3;
+    c.feature_kind = CommonPlaneFeature::kPolytopeTooLarge;
     c.polytope_vertices = 0;
     c.polytope_faces = 0;
     return;
@@ -79,7 +79,7 @@ void store_polytope(const cp::EpaPolytope& poly, CommonPlaneCache& c) {
     }
     out[6] = packed;
   }
-  c.feature_kind = 2;
+  c.feature_kind = CommonPlaneFeature::kOverlapping;
   c.polytope_vertices = nv;
   c.polytope_faces = nf;
 }
@@ -168,7 +168,7 @@ ContactResult common_plane_contact_with_stats(const ConvexPolyhedron& a, const P
   bool separated = false;
 
   // 1. Warm, overlapping: continue EPA from the cached polytope if it is still a convex inner polytope.
-  if (warm && cache->feature_kind == 2 && load_polytope(*cache, a, b, poly) && cp::epa_refresh(pair, poly)) {
+  if (warm && cache->feature_kind == CommonPlaneFeature::kOverlapping && load_polytope(*cache, a, b, poly) && cp::epa_refresh(pair, poly)) {
     const cp::EpaResult er = cp::epa_run(pair, poly, max_it);
     st.epa_iterations = er.iterations;
     if (er.outcome == cp::EpaOutcome::kConverged) {
@@ -184,7 +184,7 @@ ContactResult common_plane_contact_with_stats(const ConvexPolyhedron& a, const P
   cp::GjkResult gr;
   if (!done) {
     cp::Simplex start;
-    if (warm && cache->feature_kind == 1) {
+    if (warm && cache->feature_kind == CommonPlaneFeature::kSeparated) {
       start.count = 0;
       for (int k = 0; k < cache->simplex_count && k < 4; ++k) {
         const int ia = cache->simplex_a[static_cast<std::size_t>(k)], ib = cache->simplex_b[static_cast<std::size_t>(k)];
@@ -276,7 +276,7 @@ ContactResult common_plane_contact_with_stats(const ConvexPolyhedron& a, const P
     } else if (separated) {
       cache->polytope_vertices = 0;
       cache->polytope_faces = 0;
-      cache->feature_kind = 1;
+      cache->feature_kind = CommonPlaneFeature::kSeparated;
       // The fallback has no simplex: restart GJK from the two supports along the normal.
       if (last_simplex.count == 0) {
         last_simplex.count = 1;
@@ -294,7 +294,7 @@ ContactResult common_plane_contact_with_stats(const ConvexPolyhedron& a, const P
       cache->simplex_count = 0;
       cache->polytope_vertices = 0;
       cache->polytope_faces = 0;
-      cache->feature_kind = 3;
+      cache->feature_kind = CommonPlaneFeature::kPolytopeTooLarge;
     }
   }
   if (stats) *stats = st;

@@ -48,16 +48,26 @@ struct CommonPlaneOptions {
   double manifold_tolerance = 1e-6;
 };
 
+// What the last query left in a CommonPlaneCache. The values are stored in checkpoints (app/io/checkpoint.cpp):
+// keep them.
+enum class CommonPlaneFeature : std::int32_t {
+  kNone = 0,               // nothing kept: the next query runs cold
+  kSeparated = 1,          // separated: GJK's simplex kept
+  kOverlapping = 2,        // overlapping: EPA's polytope kept
+  kPolytopeTooLarge = 3,   // overlapping, but the polytope was too large to keep: the next query runs cold
+};
+// The largest value (checks of stored codes).
+inline constexpr CommonPlaneFeature kLastCommonPlaneFeature = CommonPlaneFeature::kPolytopeTooLarge;
+
 // What a pair keeps between steps: the last common plane in A's body frame and the features that
 // defined it. Plain data; zero-initialised (or default-constructed) means "cold".
 //
-// Besides the lead's fields, it keeps what makes a warm query cheap and still certified:
+// Besides the plane, it keeps what makes a warm query cheap and still certified:
 //  - separated pairs: GJK's final simplex (vertex index pairs), from which GJK restarts;
 //  - overlapping pairs: EPA's final polytope (index pairs and triangles). After a small motion it is
 //    re-evaluated at the new poses; if still convex, it is an inner polytope of the Minkowski
 //    difference again, and EPA continues from it: usually one support query certifies the answer.
-// About 0.85 kB per pair (sizeof). feature_kind: 0 none, 1 separated (simplex kept), 2 overlapping (polytope kept),
-// 3 overlapping (polytope too large to keep: the next query runs cold).
+// About 0.85 kB per pair (sizeof). feature_kind says which of the two is kept.
 struct CommonPlaneCache {
   static constexpr int kMaxPolytopeVertices = 40;
   static constexpr int kMaxPolytopeFaces = 2 * kMaxPolytopeVertices - 4;
@@ -66,7 +76,7 @@ struct CommonPlaneCache {
   Vec3 normal_in_a = Vec3::UnitZ();   // last normal, in A's body frame
   std::int32_t feature_a = -1;        // last support vertex of A (hill-climbing start)
   std::int32_t feature_b = -1;        // last support vertex of B
-  std::int32_t feature_kind = 0;
+  CommonPlaneFeature feature_kind = CommonPlaneFeature::kNone;
 
   std::int32_t simplex_count = 0;
   std::array<std::int32_t, 4> simplex_a{};
