@@ -4,6 +4,8 @@
 #include <memory>
 #include <type_traits>
 
+#include "solver/common/fnv1a.h"
+
 namespace crush::io {
 
 const char* to_string(CheckpointStatus s) {
@@ -34,15 +36,6 @@ constexpr char kMagic[8] = {'C', 'R', 'U', 'S', 'H', 'C', 'K', 'P'};
 constexpr std::uint32_t kEndianMarker = 0x01020304u;
 // Sanity bounds against a corrupt count allocating the machine away.
 constexpr std::uint64_t kMaxCount = std::uint64_t{1} << 32;
-
-std::uint64_t fnv1a(const char* data, std::size_t n) {
-  std::uint64_t h = 0xcbf29ce484222325ULL;
-  for (std::size_t i = 0; i < n; ++i) {
-    h ^= static_cast<unsigned char>(data[i]);
-    h *= 0x100000001b3ULL;
-  }
-  return h;
-}
 
 class Writer {
  public:

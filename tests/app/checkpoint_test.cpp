@@ -9,6 +9,7 @@
 #include <filesystem>
 
 #include "app/io/scene_file.h"
+#include "solver/common/fnv1a.h"
 #include "solver/geometry/plane_split.h"
 
 namespace crush::io {
@@ -164,6 +165,49 @@ TEST(Checkpoint, DamagedFilesAreRefused) {
   EXPECT_NE(decode_checkpoint(good.substr(0, good.size() - 9), out, why), CheckpointStatus::kOk);
   EXPECT_EQ(decode_checkpoint("", out, why), CheckpointStatus::kBadMagic);
   EXPECT_EQ(decode_checkpoint(good.substr(0, 10), out, why), CheckpointStatus::kTruncated);
+}
+
+// The code of CommonPlaneCache::feature_kind is stored as its int32 value (0-3). Every value reads back as
+// itself; a code outside the enum (here 7, with the payload's FNV-1a recomputed so that only the code is
+// wrong) is refused as corrupt.
+TEST(Checkpoint, CommonPlaneFeatureCodesRoundTripAndBadCodeIsCorrupt) {
+  Checkpoint c = sample();
+  World::WarmStartState::Plane plane;
+  plane.id_a = 3;
+  plane.id_b = 4;
+  plane.cache.valid = true;
+  c.warm.planes = {plane};
+  const auto encoded_with = [&](CommonPlaneFeature kind) {
+    c.warm.planes[0].cache.feature_kind = kind;
+    return encode_checkpoint(c);
+  };
+  for (int code = 0; code <= static_cast<int>(kLastCommonPlaneFeature); ++code) {
+    Checkpoint back;
+    std::string why;
+    ASSERT_EQ(decode_checkpoint(encoded_with(static_cast<CommonPlaneFeature>(code)), back, why), CheckpointStatus::kOk)
+        << why;
+    ASSERT_EQ(back.warm.planes.size(), 1u);
+    EXPECT_EQ(static_cast<int>(back.warm.planes[0].cache.feature_kind), code);
+  }
+  // The field's position: the only bytes in which the encodings of codes 0 and 2 differ (the trailer aside).
+  const std::string zero = encoded_with(CommonPlaneFeature::kNone);
+  const std::string two = encoded_with(CommonPlaneFeature::kOverlapping);
+  ASSERT_EQ(zero.size(), two.size());
+  const std::size_t trailer = zero.size() - sizeof(std::uint64_t);
+  std::vector<std::size_t> at;
+  for (std::size_t k = 0; k < trailer; ++k)
+    if (zero[k] != two[k]) at.push_back(k);
+  ASSERT_EQ(at.size(), 1u);
+  std::string bad = zero;
+  const std::int32_t seven = 7;
+  std::memcpy(&bad[at[0]], &seven, sizeof seven);
+  const std::size_t header = 8 + 4 + 4;   // magic, version, byte-order marker
+  const std::uint64_t sum = fnv1a(bad.data() + header, trailer - header);
+  std::memcpy(&bad[trailer], &sum, sizeof sum);
+  Checkpoint out;
+  std::string why;
+  EXPECT_EQ(decode_checkpoint(bad, out, why), CheckpointStatus::kCorrupt);
+  EXPECT_NE(why.find("feature_kind"), std::string::npos) << why;
 }
 
 // The checkpoint the runner would write for `sim` (Run::checkpoint without the runner state).

@@ -1,6 +1,7 @@
-// The state hash of the scene benchmarks (benchmarks/scene/state_hash.h): FNV-1a against its published
-// test vectors, byte order, sensitivity to one bit, and the property the benchmarks rely on: the same
-// benchmark state, built and stepped twice, hashes the same (benchmarks/scene/scene_states.h).
+// The state hash of the scene benchmarks (benchmarks/scene/state_hash.h; FNV-1a itself is tested in
+// tests/common/fnv1a_test.cpp): sensitivity to one bit, signed zero, order and count, and the property the
+// benchmarks rely on: the same benchmark state, built and stepped twice, hashes the same
+// (benchmarks/scene/scene_states.h).
 #include <gtest/gtest.h>
 
 #include <cstring>
@@ -14,27 +15,6 @@ namespace {
 
 using namespace crush;
 using namespace crush::bench;
-
-std::uint64_t fnv_of(const std::string& s) {
-  Fnv1a64 h;
-  h.add_bytes(s.data(), s.size());
-  return h.value();
-}
-
-// Test vectors of the FNV reference (Noll, "FNV hash" test suite, 64-bit FNV-1a).
-TEST(BenchStateHash, Fnv1aTestVectors) {
-  EXPECT_EQ(fnv_of(""), 0xcbf29ce484222325ULL);
-  EXPECT_EQ(fnv_of("a"), 0xaf63dc4c8601ec8cULL);
-  EXPECT_EQ(fnv_of("foobar"), 0x85944171f73967e8ULL);
-}
-
-TEST(BenchStateHash, IntegersAreFedLeastSignificantByteFirst) {
-  Fnv1a64 a, b;
-  a.add_u64(0x0807060504030201ULL);
-  const unsigned char bytes[8] = {1, 2, 3, 4, 5, 6, 7, 8};
-  b.add_bytes(bytes, sizeof bytes);
-  EXPECT_EQ(a.value(), b.value());
-}
 
 TEST(BenchStateHash, HexIsSixteenDigits) {
   EXPECT_EQ(hash_hex(0x0123456789abcdefULL), "0123456789abcdef");
