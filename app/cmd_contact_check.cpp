@@ -1,5 +1,5 @@
 // crushbench contact-check: every narrow-phase method (reference/contact_method.h) on the same random and hard
-// grain pairs (app/contact_cases.h), timed and compared with the exact oracle.
+// grain pairs (reference/contact_cases.h), timed and compared with the exact oracle.
 //
 // Per method and case:
 //   ns_per_pair      median over pairs of each pair's median query time over kTimingRepeats passes of the whole
@@ -18,7 +18,7 @@
 //                    oracle overlaps (gap_o < -kOverlapFloor d) and the method says apart (gap > 0);
 //                    "normal_off" when the normal error > kNormalOff; "gap_off" when the gap error > kGapOff.
 //   points_mean      mean contact point count over the kOk pairs.
-// --knobs adds the common plane with one option changed (app/contact_cases.h, common_plane_knob_names()) as
+// --knobs adds the common plane with one option changed (reference/contact_cases.h, common_plane_knob_names()) as
 // pseudo-methods, so that the speed-accuracy chart shows the common plane's own trade-offs.
 #include <algorithm>
 #include <chrono>
@@ -34,15 +34,15 @@
 #include <nlohmann/json.hpp>
 
 #include "app/command.h"
-#include "app/contact_cases.h"
 #include "app/io/atomic_file.h"
+#include "reference/contact_cases.h"
 #include "reference/contact_method.h"
 
 namespace {
 
-using crush::app::ContactCaseSet;
-using crush::app::ContactPairCase;
-namespace tol = crush::app::contact_case_tol;
+using crush::ref::ContactCaseSet;
+using crush::ref::ContactPairCase;
+namespace tol = crush::ref::contact_case_tol;
 
 // Passes over the whole set; the median per pair rejects a pass disturbed by the other core's load.
 constexpr int kTimingRepeats = 3;
@@ -65,12 +65,12 @@ struct CaseSummary {
 };
 
 CaseSummary run_case(const crush::ref::ContactMethod& method, const ContactCaseSet& set) {
-  const crush::app::MethodRun run = crush::app::run_method(method, set, kTimingRepeats);
+  const crush::ref::MethodRun run = crush::ref::run_method(method, set, kTimingRepeats);
   CaseSummary s;
   std::vector<double> normal_err, gap_err, points;
   for (std::size_t i = 0; i < set.pairs.size(); ++i) {
-    const crush::app::PairComparison c =
-        crush::app::compare_with_oracle(set.pairs[i], set.absolute_gap_error, run.results[i]);
+    const crush::ref::PairComparison c =
+        crush::ref::compare_with_oracle(set.pairs[i], set.absolute_gap_error, run.results[i]);
     if (c.status_ok) points.push_back(static_cast<double>(c.points));
     if (c.normal_err) normal_err.push_back(*c.normal_err);
     if (c.gap_err) gap_err.push_back(*c.gap_err);
@@ -79,11 +79,11 @@ CaseSummary run_case(const crush::ref::ContactMethod& method, const ContactCaseS
       ++s.failures_by_status[c.failure];
     }
   }
-  s.ns_per_pair = *crush::app::percentile(run.ns, 0.5);
-  s.normal_p50 = crush::app::percentile(normal_err, 0.5);
-  s.normal_p99 = crush::app::percentile(normal_err, 0.99);
-  s.gap_p50 = crush::app::percentile(gap_err, 0.5);
-  s.gap_p99 = crush::app::percentile(gap_err, 0.99);
+  s.ns_per_pair = *crush::ref::percentile(run.ns, 0.5);
+  s.normal_p50 = crush::ref::percentile(normal_err, 0.5);
+  s.normal_p99 = crush::ref::percentile(normal_err, 0.99);
+  s.gap_p50 = crush::ref::percentile(gap_err, 0.5);
+  s.gap_p99 = crush::ref::percentile(gap_err, 0.99);
   if (!points.empty()) {
     double sum = 0.0;
     for (double x : points) sum += x;
@@ -116,11 +116,11 @@ int run_contact_check(const ContactCheckOptions& o) {
   const std::vector<std::string> all = ref::contact_method_names();
   std::vector<std::string> names = o.methods.empty() ? all : o.methods;
   if (o.knobs)
-    for (const std::string& k : app::common_plane_knob_names())
+    for (const std::string& k : ref::common_plane_knob_names())
       if (std::find(names.begin(), names.end(), k) == names.end()) names.push_back(k);
   std::vector<std::unique_ptr<ref::ContactMethod>> methods;
   for (const std::string& name : names) {
-    auto m = app::make_method(name);
+    auto m = ref::make_method(name);
     if (!m) {
       std::string valid;
       for (const auto& v : all) valid += (valid.empty() ? "" : ", ") + v;
@@ -135,22 +135,22 @@ int run_contact_check(const ContactCheckOptions& o) {
   if (std::string why; !o.json_file.empty() && !io::can_write_later(o.json_file, why))
     throw app::UsageError("cannot write " + o.json_file + ": " + why);
 
-  app::ContactCaseOptions copt;
+  ref::ContactCaseOptions copt;
   copt.pairs = o.pairs;
   copt.seed = o.seed;
   copt.vertices = o.vertices;
   copt.half_axes = axes;
   std::vector<ContactCaseSet> cases;
   std::string why;
-  if (app::make_contact_cases(copt, cases, why) != app::CaseStatus::kOk)
+  if (ref::make_contact_cases(copt, cases, why) != ref::CaseStatus::kOk)
     throw app::UsageError("could not build the pairs: " + why);
-  const std::uint64_t hash = app::pair_geometry_hash(cases);
+  const std::uint64_t hash = ref::pair_geometry_hash(cases);
 
   nlohmann::ordered_json j;
   j["methods"] = nlohmann::ordered_json::object();
   std::ostringstream table;
   table << "contact-check: " << o.pairs << " pairs per case, seed " << o.seed << ", " << o.vertices
-        << " vertices, pair hash " << std::hex << std::setw(16) << std::setfill('0') << hash << std::dec
+        << " vertices, half-axes " << axes.x() << "," << axes.y() << "," << axes.z() << ", pair hash " << std::hex << std::setw(16) << std::setfill('0') << hash << std::dec
         << std::setfill(' ') << "\n";
   table << "ns: median per pair; normal error in rad; gap error relative (touching: absolute / d); '-' = not applicable\n";
   std::map<std::string, std::map<std::string, CaseSummary>> by_case;
@@ -175,6 +175,19 @@ int run_contact_check(const ContactCheckOptions& o) {
   j["pairs"] = o.pairs;
   j["seed"] = o.seed;
   j["vertices"] = o.vertices;
+  j["half_axes"] = o.half_axes;
+  // Per case: its oracle gaps and how many pairs were placed shallower than the case's target because the
+  // grains cannot overlap that deeply (flat grains; reference/contact_cases.h, kReachableDepthFraction).
+  for (const ContactCaseSet& set : cases) {
+    double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+    for (const ContactPairCase& p : set.pairs) {
+      lo = std::min(lo, p.oracle.gap / p.d);
+      hi = std::max(hi, p.oracle.gap / p.d);
+    }
+    j["cases"][set.name] = {{"oracle_gap_over_d_min", lo},
+                            {"oracle_gap_over_d_max", hi},
+                            {"reduced_depth_pairs", set.reduced_depth_pairs}};
+  }
 
   if (!o.json_file.empty()) {
     std::ostringstream text;
@@ -191,7 +204,11 @@ int run_contact_check(const ContactCheckOptions& o) {
       lo = std::min(lo, p.oracle.gap / p.d);
       hi = std::max(hi, p.oracle.gap / p.d);
     }
-    table << "\n[" << set.name << "]  oracle gap / d in [" << std::setprecision(6) << lo << ", " << hi << "]\n";
+    table << "\n[" << set.name << "]  oracle gap / d in [" << std::setprecision(6) << lo << ", " << hi << "]";
+    if (set.reduced_depth_pairs > 0)
+      table << "; " << set.reduced_depth_pairs << " of " << set.pairs.size()
+            << " pairs shallower than the case's target (the grains cannot overlap that deeply)";
+    table << "\n";
     table << std::left << std::setw(16) << "method" << std::right << std::setw(11) << "ns/pair" << std::setw(11)
           << "n_err_p50" << std::setw(11) << "n_err_p99" << std::setw(11) << "g_err_p50" << std::setw(11)
           << "g_err_p99" << std::setw(8) << "points" << "  failures\n";

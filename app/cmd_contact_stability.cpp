@@ -1,8 +1,8 @@
 // crushbench contact-stability: the stability map. For every narrow-phase method, the failure rate over sweeps
 // of overlap depth, face-face angle, sliver thickness, size ratio and distance from the origin (the pairs of
-// app/contact_cases.h, make_stability_sweeps), against the exact oracle.
+// reference/contact_cases.h, make_stability_sweeps), against the exact oracle.
 //
-// A pair fails (stability_tol in app/contact_cases.h) when
+// A pair fails (stability_tol in reference/contact_cases.h) when
 //   - its status is not kOk, or the method says apart where the oracle overlaps (status failure), or
 //   - its normal is more than kNormalErr = 1e-6 rad from the oracle's (normal failure), or
 //   - its relative gap error |gap - gap_o| / max(|gap_o|, 1e-3 d) exceeds kGapErr = 1e-6 (gap failure).
@@ -30,14 +30,14 @@
 #include <nlohmann/json.hpp>
 
 #include "app/command.h"
-#include "app/contact_cases.h"
 #include "app/io/atomic_file.h"
+#include "reference/contact_cases.h"
 #include "reference/contact_method.h"
 
 namespace {
 
-using crush::app::ContactCaseSet;
-namespace stol = crush::app::stability_tol;
+using crush::ref::ContactCaseSet;
+namespace stol = crush::ref::stability_tol;
 
 // One pass: the map is about correctness; contact-check times with repeats.
 constexpr int kTimingRepeats = 1;
@@ -60,13 +60,13 @@ struct CellSummary {
 };
 
 CellSummary run_cell(const crush::ref::ContactMethod& method, const ContactCaseSet& cell) {
-  const crush::app::MethodRun run = crush::app::run_method(method, cell, kTimingRepeats);
+  const crush::ref::MethodRun run = crush::ref::run_method(method, cell, kTimingRepeats);
   int failed = 0, status_failed = 0, normal_failed = 0, gap_failed = 0;
   std::vector<double> normal_err, gap_err;
   std::map<std::string, int> counts;
   for (std::size_t i = 0; i < cell.pairs.size(); ++i) {
-    const crush::app::PairComparison c =
-        crush::app::compare_with_oracle(cell.pairs[i], cell.absolute_gap_error, run.results[i]);
+    const crush::ref::PairComparison c =
+        crush::ref::compare_with_oracle(cell.pairs[i], cell.absolute_gap_error, run.results[i]);
     if (c.normal_err) normal_err.push_back(*c.normal_err);
     if (c.gap_err) gap_err.push_back(*c.gap_err);
     const bool status_fail = !c.status_ok || c.missed_overlap;
@@ -85,9 +85,9 @@ CellSummary run_cell(const crush::ref::ContactMethod& method, const ContactCaseS
   s.status_rate = status_failed / n;
   s.normal_rate = normal_failed / n;
   s.gap_rate = gap_failed / n;
-  s.ns = *crush::app::percentile(run.ns, 0.5);
-  s.normal_p99 = crush::app::percentile(normal_err, 0.99);
-  s.gap_p99 = crush::app::percentile(gap_err, 0.99);
+  s.ns = *crush::ref::percentile(run.ns, 0.5);
+  s.normal_p99 = crush::ref::percentile(normal_err, 0.99);
+  s.gap_p99 = crush::ref::percentile(gap_err, 0.99);
   s.status_counts = std::move(counts);
   return s;
 }
@@ -109,7 +109,7 @@ int run_contact_stability(const StabilityOptions& o) {
   const std::vector<std::string> names = o.methods.empty() ? all : o.methods;
   std::vector<std::unique_ptr<ref::ContactMethod>> methods;
   for (const std::string& name : names) {
-    auto m = app::make_method(name);
+    auto m = ref::make_method(name);
     if (!m) {
       std::string valid;
       for (const auto& v : ref::contact_method_names()) valid += (valid.empty() ? "" : ", ") + v;
@@ -124,13 +124,13 @@ int run_contact_stability(const StabilityOptions& o) {
     if (!f->empty() && !io::can_write_later(*f, why)) throw app::UsageError("cannot write " + *f + ": " + why);
   }
 
-  app::ContactCaseOptions copt;
+  ref::ContactCaseOptions copt;
   copt.pairs = o.pairs;
   copt.seed = o.seed;
   copt.vertices = o.vertices;
-  std::vector<app::StabilitySweep> sweeps;
+  std::vector<ref::StabilitySweep> sweeps;
   std::string why;
-  if (app::make_stability_sweeps(copt, sweeps, why) != app::CaseStatus::kOk)
+  if (ref::make_stability_sweeps(copt, sweeps, why) != ref::CaseStatus::kOk)
     throw app::UsageError("could not build the pairs: " + why);
 
   nlohmann::ordered_json j;
@@ -138,7 +138,7 @@ int run_contact_stability(const StabilityOptions& o) {
     j["tolerance"] = {
         {"normal_err_rad", stol::kNormalErr},
         {"gap_err_rel", stol::kGapErr},
-        {"gap_err_floor", app::contact_case_tol::kGapErrorFloor},
+        {"gap_err_floor", ref::contact_case_tol::kGapErrorFloor},
         {"rule", "a pair fails when its status is not ok, it misses an overlap, its normal is more than "
                  "normal_err_rad from the oracle's, or |gap - gap_oracle| / max(|gap_oracle|, gap_err_floor d) "
                  "> gap_err_rel"},
@@ -157,7 +157,7 @@ int run_contact_stability(const StabilityOptions& o) {
         << stol::kTargetOverlap << " d)\n";
   std::size_t name_width = 18;
   for (const auto& m : methods) name_width = std::max(name_width, m->name().size() + 2);
-  for (const app::StabilitySweep& sw : sweeps) {
+  for (const ref::StabilitySweep& sw : sweeps) {
     nlohmann::ordered_json js;
     js["unit"] = sw.unit;
     js["setup"] = sw.setup;

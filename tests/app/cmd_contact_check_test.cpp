@@ -130,6 +130,32 @@ TEST(ContactCheck, SameSeedSamePairsAndResults) {
   EXPECT_NE(h1, hash_line("--pairs 3 --seed 12 --vertices 8 --methods common_plane,oracle"));
 }
 
+// Flat 100-vertex grains (issue 18: this stopped with "case deep, pair 2: search_failed"): every case builds,
+// the pairs that cannot overlap as deeply as their case asks are counted in the JSON and named in the table, and
+// the common plane still matches the oracle on all of them.
+TEST(ContactCheck, FlatGrainsRunAndCountTheShallowerPairs) {
+  const auto j = run_json("--pairs 4 --seed 4 --vertices 100 --half-axes 1,1,0.08 --methods common_plane", "flat");
+  ASSERT_TRUE(j.is_object());
+  EXPECT_EQ(j["half_axes"], nlohmann::json::array({1.0, 1.0, 0.08}));
+  ASSERT_TRUE(j["cases"].is_object());
+  int reduced = 0;
+  for (const auto& c : kCases) {
+    ASSERT_TRUE(j["cases"].contains(c)) << c;
+    const int n = j["cases"][c]["reduced_depth_pairs"].get<int>();
+    EXPECT_GE(n, 0);
+    EXPECT_LE(n, 4);
+    reduced += n;
+    EXPECT_EQ(j["methods"]["common_plane"]["cases"][c]["failures"], 0) << c;
+  }
+  EXPECT_GT(j["cases"]["deep"]["reduced_depth_pairs"].get<int>(), 0);
+  EXPECT_LT(j["cases"]["deep"]["oracle_gap_over_d_max"].get<double>(), 0.0);
+  const auto r = test::run_crushbench("contact-check --pairs 4 --seed 4 --vertices 100 --half-axes 1,1,0.08 "
+                                      "--methods common_plane");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("shallower than the case's target"), std::string::npos) << r.out;
+  EXPECT_GT(reduced, 0);
+}
+
 TEST(ContactCheck, TableListsEveryCase) {
   const auto r = test::run_crushbench("contact-check --pairs 2 --seed 1 --vertices 8 --methods common_plane");
   ASSERT_EQ(r.exit_code, 0) << r.err;

@@ -1,6 +1,8 @@
-// The pairs of `crushbench contact-check`: random grain pairs in three overlap regimes and the hard cases
-// (parallel faces, touching, crossing edges, edge on face, slivers, size ratio, far from the origin, warm start),
-// each with the exact oracle's answer (reference::oracle_contact) for the same pair.
+// The test pairs of `crushbench contact-check` and `crushbench contact-stability`: random grain pairs in three
+// overlap regimes and the hard cases (parallel faces, touching, crossing edges, edge on face, slivers, size ratio,
+// far from the origin, warm start), and the stability map's sweeps, each pair with the exact oracle's answer
+// (ref::oracle_contact); and their evaluation against the oracle. One table of {name, pair maker} per kind
+// (contact_cases.cpp): a new case or sweep is one function and one line there.
 #pragma once
 
 #include <cstdint>
@@ -15,7 +17,7 @@
 #include "solver/contact/contact_types.h"
 #include "solver/geometry/polyhedron.h"
 
-namespace crush::app {
+namespace crush::ref {
 
 namespace contact_case_tol {
 // Target signed gaps of the random regimes, as fractions of d (circumscribed diameter of A). Unit: fraction of d.
@@ -27,6 +29,11 @@ inline constexpr double kDeepGap = -0.20;
 inline constexpr double kTargetSlack = 1e-12;
 // Iteration cap of the offset search (Illinois regula falsi on a bracket; typically 6-15 oracle calls).
 inline constexpr int kMaxSearchSteps = 80;
+// A random pair whose grains cannot overlap as deeply as its case asks (flat grains: half-axes 1,1,0.08 are
+// 0.16 thick, the deep case asks for 0.2 d ~ 0.4), even with coincident centroids, is placed at this fraction of
+// the gap at coincident centroids instead (the deepest overlap along its direction), and counted
+// (ContactCaseSet::reduced_depth_pairs). Unit: ratio.
+inline constexpr double kReachableDepthFraction = 0.5;
 // Hard cubes: overlap of face_face, edge_edge and edge_face as a fraction of the edge length. Unit: ratio.
 inline constexpr double kCubeOverlap = 0.01;
 // sliver: box thickness and overlap, fractions of d of the cube underneath. Unit: fraction of d.
@@ -93,6 +100,8 @@ struct ContactPairCase {
   // Length scale of the gap error floor and of the overlap floor: the circumscribed diameter of A (in the
   // stability map's size_ratio sweep that of the smaller grain B, whose overlap sets the scale there).
   double d = 1.0;
+  // Placed shallower than its case's target: the grains cannot overlap that deeply (kReachableDepthFraction).
+  bool depth_reduced = false;
 };
 
 struct ContactCaseSet {
@@ -100,6 +109,8 @@ struct ContactCaseSet {
   // Gap error: true = |gap - gap_oracle| / d (touching, where gap_oracle is 0); false = relative (see tolerances).
   bool absolute_gap_error = false;
   std::vector<ContactPairCase> pairs;
+  // Pairs placed shallower than the case's target (ContactPairCase::depth_reduced).
+  int reduced_depth_pairs = 0;
 };
 
 struct ContactCaseOptions {
@@ -112,11 +123,13 @@ struct ContactCaseOptions {
 // The case names in output order.
 std::vector<std::string> contact_case_names();
 
-// Builds every case with opt.pairs pairs each (same seed -> same pairs, bit for bit). On failure `message` says
-// which case and pair.
+// Builds every case with opt.pairs pairs each (same seed -> same pairs, bit for bit). Random pairs of the shallow,
+// deep and size_ratio cases that cannot overlap as deeply as asked are placed shallower and counted
+// (kReachableDepthFraction), so every grain shape can be checked. On failure `message` says which case and pair.
 CaseStatus make_contact_cases(const ContactCaseOptions& opt, std::vector<ContactCaseSet>& out, std::string& message);
 
-// FNV-1a hash of every pair's vertices, poses and oracle gap bits (determinism checks).
+// FNV-1a (solver/common/fnv1a.h) of every pair's vertices, poses and oracle gap and normal bits (determinism
+// checks).
 std::uint64_t pair_geometry_hash(const std::vector<ContactCaseSet>& cases);
 
 // ---------------------------------------------------------------- stability sweeps
@@ -184,4 +197,4 @@ std::vector<std::string> common_plane_knob_names();
 // A reference method (ref::make_contact_method) or a knob pseudo-method by name; null for an unknown name.
 std::unique_ptr<ref::ContactMethod> make_method(const std::string& name);
 
-}  // namespace crush::app
+}  // namespace crush::ref

@@ -1,4 +1,4 @@
-#include "app/contact_cases.h"
+#include "reference/contact_cases.h"
 
 #include <algorithm>
 #include <chrono>
@@ -8,12 +8,13 @@
 #include <sstream>
 
 #include "reference/oracle.h"
+#include "solver/common/fnv1a.h"
 #include "solver/common/rng.h"
 #include "solver/geometry/hull.h"
 #include "solver/geometry/mass_properties.h"
 #include "solver/geometry/random_grain.h"
 
-namespace crush::app {
+namespace crush::ref {
 
 namespace {
 
@@ -60,6 +61,19 @@ bool make_box(const Vec3& half, ConvexPolyhedron& out) {
   return true;
 }
 
+// The unit cube of the hard cases and its circumscribed diameter.
+bool unit_cube(ConvexPolyhedron& cube, double& d, std::string& message) {
+  if (!make_box(Vec3(0.5, 0.5, 0.5), cube)) {
+    message = "could not build the unit cube";
+    return false;
+  }
+  d = measure_grain(cube).circumscribed_diameter;
+  return true;
+}
+
+// Decorrelates the per-case (per-cell) seeds: stream k is seed ^ (kSeedGolden * k).
+constexpr std::uint64_t kSeedGolden = 0x9E3779B97F4A7C15ULL;
+
 bool draw_grain(Rng& rng, int vertices, const Vec3& half_axes, ConvexPolyhedron& out) {
   for (int attempt = 0; attempt < kGrainAttempts; ++attempt) {
     HullResult h = random_grain(rng, vertices, half_axes);
@@ -88,17 +102,27 @@ double diameter(const ConvexPolyhedron& p) { return measure_grain(p).circumscrib
 // t is the distance of the centroids: at t = 0 they coincide, a point inside both bodies (a grain of few
 // vertices need not contain its body-frame origin, the ellipsoid centre).
 // `base` is B's translation at t = 0 (for random pairs: B's centroid on A's).
+// `allow_shallower`: when even t = 0 is not as deep as the target (a flat grain cannot overlap that deeply), the
+// target becomes contact_case_tol::kReachableDepthFraction of the gap at t = 0 and p.depth_reduced is set;
+// otherwise that is a search failure.
 CaseStatus place_at_gap(ContactPairCase& p, const Vec3& base, const Vec3& u, double target, double scale,
-                        double t_far) {
+                        double t_far, bool allow_shallower = false) {
   auto gap_at = [&](double t, ContactResult& r) {
     p.pose_b.translation = base + t * u;
-    r = ref::oracle_contact(p.a, p.pose_a, p.b, p.pose_b);
+    r = oracle_contact(p.a, p.pose_a, p.b, p.pose_b);
     return r.gap - target;
   };
   ContactResult ra, rb, rc;
   double a = 0.0, b = t_far;
   double fa = gap_at(a, ra), fb = gap_at(b, rb);
   if (ra.status != ContactStatus::kOk || rb.status != ContactStatus::kOk) return CaseStatus::kOracleFailed;
+  if (allow_shallower && !(fa < 0.0) && ra.gap < 0.0 && target < 0.0) {
+    const double reachable = tol::kReachableDepthFraction * ra.gap;
+    fa = ra.gap - reachable;
+    fb += target - reachable;
+    target = reachable;
+    p.depth_reduced = true;
+  }
   if (!(fa < 0.0) || !(fb > 0.0)) return CaseStatus::kSearchFailed;
   int side = 0;
   for (int step = 0; step < tol::kMaxSearchSteps; ++step) {
@@ -126,7 +150,7 @@ CaseStatus place_at_gap(ContactPairCase& p, const Vec3& base, const Vec3& u, dou
 }
 
 CaseStatus finish_with_oracle(ContactPairCase& p) {
-  p.oracle = ref::oracle_contact(p.a, p.pose_a, p.b, p.pose_b);
+  p.oracle = oracle_contact(p.a, p.pose_a, p.b, p.pose_b);
   return p.oracle.status == ContactStatus::kOk ? CaseStatus::kOk : CaseStatus::kOracleFailed;
 }
 
@@ -138,8 +162,9 @@ Vec3 centroids_coincide(const ContactPairCase& p) {
 }
 
 // Random grain pair at a target gap (fraction of A's d, or of B's d when b_scale < 1 for size_ratio).
+// allow_shallower: see place_at_gap.
 CaseStatus random_pair(Rng& rng, const ContactCaseOptions& opt, double target_fraction, double b_scale,
-                       ContactPairCase& p, bool scale_by_b = false) {
+                       ContactPairCase& p, bool scale_by_b = false, bool allow_shallower = false) {
   if (!draw_grain(rng, opt.vertices, opt.half_axes, p.a)) return CaseStatus::kGrainFailed;
   if (!draw_grain(rng, opt.vertices, b_scale * opt.half_axes, p.b)) return CaseStatus::kGrainFailed;
   p.d = diameter(p.a);
@@ -150,7 +175,8 @@ CaseStatus random_pair(Rng& rng, const ContactCaseOptions& opt, double target_fr
   const Vec3 u = rng.unit_vector();
   const double scale = (b_scale < 1.0 || scale_by_b) ? d_b : p.d;
   // Centroids 2 (d_A + d_B) apart: every vertex lies within d of its centroid, so the pair is apart.
-  return place_at_gap(p, centroids_coincide(p), u, target_fraction * scale, scale, 2.0 * (p.d + d_b));
+  return place_at_gap(p, centroids_coincide(p), u, target_fraction * scale, scale, 2.0 * (p.d + d_b),
+                      allow_shallower);
 }
 
 // A hard cube case in a local frame (A's pose identity-rotated at the origin), then the whole pair rotated by a
@@ -177,167 +203,193 @@ const char* to_string(CaseStatus s) {
   return "unknown";
 }
 
+// ---------------------------------------------------------------- the cases of contact-check
+namespace {
+
+// The shapes the hard cases share (built once).
+struct CaseShapes {
+  ConvexPolyhedron cube;         // unit cube
+  ConvexPolyhedron sliver_box;   // 0.5 x 0.5 x sliver_t
+  double cube_d = 1.0;           // the cube's circumscribed diameter
+  double sliver_t = 0.0;
+};
+
+// One pair of a case, drawn from the case's own random stream. `shallow` is pair i of the shallow case (far and
+// warm start from it; null for the others).
+using PairMaker = CaseStatus (*)(const ContactCaseOptions& opt, const CaseShapes& shapes, Rng& rng,
+                                 const ContactPairCase* shallow, ContactPairCase& p);
+
+// Half-diagonal of a unit square: the height of a 45-degree cube's edge above its centre.
+const double kH45 = std::sqrt(0.5);
+
+void cube_pair(const CaseShapes& s, ContactPairCase& p) {
+  p.a = s.cube;
+  p.b = s.cube;
+  p.pose_a = Pose{};
+  p.pose_b = Pose{};
+}
+
+CaseStatus separated_pair(const ContactCaseOptions& opt, const CaseShapes&, Rng& rng, const ContactPairCase*,
+                          ContactPairCase& p) {
+  return random_pair(rng, opt, tol::kSeparatedGap, 1.0, p);
+}
+CaseStatus shallow_pair(const ContactCaseOptions& opt, const CaseShapes&, Rng& rng, const ContactPairCase*,
+                        ContactPairCase& p) {
+  return random_pair(rng, opt, tol::kShallowGap, 1.0, p, false, true);
+}
+CaseStatus deep_pair(const ContactCaseOptions& opt, const CaseShapes&, Rng& rng, const ContactPairCase*,
+                     ContactPairCase& p) {
+  return random_pair(rng, opt, tol::kDeepGap, 1.0, p, false, true);
+}
+// Parallel faces, B on top of A, lateral offset up to 40% of the edge (the overlap stays the minimum push).
+CaseStatus face_face_pair(const ContactCaseOptions&, const CaseShapes& s, Rng& rng, const ContactPairCase*,
+                          ContactPairCase& p) {
+  cube_pair(s, p);
+  p.pose_b.translation = lateral(rng, 0.4, 1.0 - tol::kCubeOverlap);
+  return rotate_pair_and_finish(rng, p);
+}
+CaseStatus touching_pair(const ContactCaseOptions&, const CaseShapes& s, Rng& rng, const ContactPairCase*,
+                         ContactPairCase& p) {
+  cube_pair(s, p);
+  p.pose_b.translation = lateral(rng, 0.4, 1.0);
+  return rotate_pair_and_finish(rng, p);
+}
+// A's top edge along x (45 degrees about x), B's bottom edge along y (45 degrees about y): crossing edges.
+CaseStatus edge_edge_pair(const ContactCaseOptions&, const CaseShapes& s, Rng& rng, const ContactPairCase*,
+                          ContactPairCase& p) {
+  cube_pair(s, p);
+  p.pose_a.rotation = rotation_45(Vec3::UnitX());
+  p.pose_b.rotation = rotation_45(Vec3::UnitY());
+  p.pose_b.translation = lateral(rng, 0.2, 2.0 * kH45 - tol::kCubeOverlap);
+  return rotate_pair_and_finish(rng, p);
+}
+// B rotated 45 degrees about x: its bottom edge (along x) pressed into A's top face.
+CaseStatus edge_face_pair(const ContactCaseOptions&, const CaseShapes& s, Rng& rng, const ContactPairCase*,
+                          ContactPairCase& p) {
+  cube_pair(s, p);
+  p.pose_b.rotation = rotation_45(Vec3::UnitX());
+  p.pose_b.translation = lateral(rng, 0.2, 0.5 + kH45 - tol::kCubeOverlap);
+  return rotate_pair_and_finish(rng, p);
+}
+CaseStatus sliver_pair(const ContactCaseOptions&, const CaseShapes& s, Rng& rng, const ContactPairCase*,
+                       ContactPairCase& p) {
+  p.a = s.cube;
+  p.b = s.sliver_box;
+  p.pose_a = Pose{};
+  p.pose_b = Pose{};
+  p.pose_b.translation = lateral(rng, 0.2, 0.5 + 0.5 * s.sliver_t - tol::kSliverOverlap * s.cube_d);
+  return rotate_pair_and_finish(rng, p);
+}
+CaseStatus size_ratio_pair(const ContactCaseOptions& opt, const CaseShapes&, Rng& rng, const ContactPairCase*,
+                           ContactPairCase& p) {
+  return random_pair(rng, opt, -tol::kSizeRatioOverlap, 1.0 / tol::kSizeRatio, p, false, true);
+}
+// The shallow pair translated kFarDistance d from the origin.
+CaseStatus far_pair(const ContactCaseOptions&, const CaseShapes&, Rng& rng, const ContactPairCase* shallow,
+                    ContactPairCase& p) {
+  p = *shallow;
+  const Vec3 shift = tol::kFarDistance * p.d * rng.unit_vector();
+  p.pose_a.translation += shift;
+  p.pose_b.translation += shift;
+  return finish_with_oracle(p);
+}
+// The shallow pair (its poses become the previous step) after one step of motion of B.
+CaseStatus warm_pair(const ContactCaseOptions&, const CaseShapes&, Rng& rng, const ContactPairCase* shallow,
+                     ContactPairCase& p) {
+  p = *shallow;
+  p.has_previous = true;
+  p.prev_pose_a = p.pose_a;
+  p.prev_pose_b = p.pose_b;
+  const Vec3 axis = rng.unit_vector();
+  p.pose_b.rotation = (axis_angle_small(axis, tol::kWarmRotationDeg * kPi / 180.0) * p.pose_b.rotation).normalized();
+  p.pose_b.translation += tol::kWarmTranslation * p.d * rng.unit_vector();
+  return finish_with_oracle(p);
+}
+
+struct ContactCaseKind {
+  const char* name;
+  bool absolute_gap_error;   // gap error measured absolutely (touching: the oracle's gap is 0)
+  bool from_shallow;         // the pairs derive from the shallow case's
+  PairMaker make;
+};
+
+// The cases in output order. Case k (from 1) draws from the stream seed ^ (kSeedGolden * k): the order is part of the
+// pairs' definition (same seed, same pairs).
+constexpr ContactCaseKind kContactCases[] = {
+    {"separated", false, false, separated_pair}, {"shallow", false, false, shallow_pair},
+    {"deep", false, false, deep_pair},           {"face_face", false, false, face_face_pair},
+    {"touching", true, false, touching_pair},    {"edge_edge", false, false, edge_edge_pair},
+    {"edge_face", false, false, edge_face_pair}, {"sliver", false, false, sliver_pair},
+    {"size_ratio", false, false, size_ratio_pair}, {"far", false, true, far_pair},
+    {"warm", false, true, warm_pair},
+};
+
+}  // namespace
+
 std::vector<std::string> contact_case_names() {
-  return {"separated", "shallow", "deep", "face_face", "touching", "edge_edge",
-          "edge_face", "sliver",  "size_ratio", "far", "warm"};
+  std::vector<std::string> names;
+  for (const ContactCaseKind& k : kContactCases) names.emplace_back(k.name);
+  return names;
 }
 
 CaseStatus make_contact_cases(const ContactCaseOptions& opt, std::vector<ContactCaseSet>& out, std::string& message) {
   out.clear();
-  ConvexPolyhedron cube;
-  if (!make_box(Vec3(0.5, 0.5, 0.5), cube)) {
-    message = "could not build the unit cube";
-    return CaseStatus::kGrainFailed;
-  }
-  const double cube_d = diameter(cube);
-  const double h45 = std::sqrt(0.5);   // half-diagonal of a unit square: a 45-degree cube's edge height
-  ConvexPolyhedron sliver_box;
-  const double sliver_t = tol::kSliverThickness * cube_d;
-  if (!make_box(Vec3(0.25, 0.25, 0.5 * sliver_t), sliver_box)) {
+  CaseShapes shapes;
+  if (!unit_cube(shapes.cube, shapes.cube_d, message)) return CaseStatus::kGrainFailed;
+  shapes.sliver_t = tol::kSliverThickness * shapes.cube_d;
+  if (!make_box(Vec3(0.25, 0.25, 0.5 * shapes.sliver_t), shapes.sliver_box)) {
     message = "could not build the sliver box";
     return CaseStatus::kGrainFailed;
   }
-
-  const auto cube_pair = [&](ContactPairCase& p) {
-    p.a = cube;
-    p.b = cube;
-    p.pose_a = Pose{};
-    p.pose_b = Pose{};
-  };
-  const auto make = [&](const std::string& name, Rng& rng, ContactPairCase& p) -> CaseStatus {
-    if (name == "separated") {
-      return random_pair(rng, opt, tol::kSeparatedGap, 1.0, p);
-    }
-    if (name == "shallow") {
-      return random_pair(rng, opt, tol::kShallowGap, 1.0, p);
-    }
-    if (name == "deep") {
-      return random_pair(rng, opt, tol::kDeepGap, 1.0, p);
-    }
-    // Parallel faces, B on top of A, lateral offset up to 40% of the edge (the overlap stays the minimum push).
-    if (name == "face_face") {
-      cube_pair(p);
-      p.pose_b.translation = lateral(rng, 0.4, 1.0 - tol::kCubeOverlap);
-      return rotate_pair_and_finish(rng, p);
-    }
-    if (name == "touching") {
-      cube_pair(p);
-      p.pose_b.translation = lateral(rng, 0.4, 1.0);
-      return rotate_pair_and_finish(rng, p);
-    }
-    // A's top edge along x (45 degrees about x), B's bottom edge along y (45 degrees about y): crossing edges.
-    if (name == "edge_edge") {
-      cube_pair(p);
-      p.pose_a.rotation = rotation_45(Vec3::UnitX());
-      p.pose_b.rotation = rotation_45(Vec3::UnitY());
-      p.pose_b.translation = lateral(rng, 0.2, 2.0 * h45 - tol::kCubeOverlap);
-      return rotate_pair_and_finish(rng, p);
-    }
-    // B rotated 45 degrees about x: its bottom edge (along x) pressed into A's top face.
-    if (name == "edge_face") {
-      cube_pair(p);
-      p.pose_b.rotation = rotation_45(Vec3::UnitX());
-      p.pose_b.translation = lateral(rng, 0.2, 0.5 + h45 - tol::kCubeOverlap);
-      return rotate_pair_and_finish(rng, p);
-    }
-    if (name == "sliver") {
-      p.a = cube;
-      p.b = sliver_box;
-      p.pose_a = Pose{};
-      p.pose_b = Pose{};
-      p.pose_b.translation = lateral(rng, 0.2, 0.5 + 0.5 * sliver_t - tol::kSliverOverlap * cube_d);
-      return rotate_pair_and_finish(rng, p);
-    }
-    if (name == "size_ratio") {
-      return random_pair(rng, opt, -tol::kSizeRatioOverlap, 1.0 / tol::kSizeRatio, p);
-    }
-
-      return CaseStatus::kSearchFailed;
-  };
-  const std::vector<std::string> generated = {"separated", "shallow", "deep", "face_face", "touching",
-                                               "edge_edge", "edge_face", "sliver", "size_ratio"};
-  std::ostringstream why;
-  const std::uint64_t golden = 0x9E3779B97F4A7C15ULL;   // decorrelates the per-case seeds
   std::uint64_t case_index = 0;
-  for (const std::string& name : generated) {
+  std::size_t shallow_index = 0;
+  for (const ContactCaseKind& kind : kContactCases) {
     ++case_index;
-    Rng rng(opt.seed ^ (golden * case_index));
+    Rng rng(opt.seed ^ (kSeedGolden * case_index));
     ContactCaseSet set;
-    set.name = name;
-    set.absolute_gap_error = name == "touching";
+    set.name = kind.name;
+    set.absolute_gap_error = kind.absolute_gap_error;
     for (int i = 0; i < opt.pairs; ++i) {
       ContactPairCase p;
-      const CaseStatus s = make(name, rng, p);
+      const ContactPairCase* shallow =
+          kind.from_shallow ? &out[shallow_index].pairs[static_cast<std::size_t>(i)] : nullptr;
+      const CaseStatus s = kind.make(opt, shapes, rng, shallow, p);
       if (s != CaseStatus::kOk) {
-        why << "case " << name << ", pair " << i << ": " << to_string(s);
+        std::ostringstream why;
+        why << "case " << kind.name << ", pair " << i << ": " << to_string(s);
         message = why.str();
         return s;
       }
+      set.reduced_depth_pairs += p.depth_reduced ? 1 : 0;
       set.pairs.push_back(std::move(p));
     }
+    if (set.name == "shallow") shallow_index = out.size();
     out.push_back(std::move(set));
   }
-
-  // far and warm start from the shallow pairs.
-  const ContactCaseSet& shallow = out[1];
-  ContactCaseSet far{"far", false, {}};
-  ContactCaseSet warm{"warm", false, {}};
-  Rng far_rng(opt.seed ^ (golden * ++case_index));
-  Rng warm_rng(opt.seed ^ (golden * ++case_index));
-  for (std::size_t i = 0; i < shallow.pairs.size(); ++i) {
-    ContactPairCase f = shallow.pairs[i];
-    const Vec3 shift = tol::kFarDistance * f.d * far_rng.unit_vector();
-    f.pose_a.translation += shift;
-    f.pose_b.translation += shift;
-    ContactPairCase w = shallow.pairs[i];
-    w.has_previous = true;
-    w.prev_pose_a = w.pose_a;
-    w.prev_pose_b = w.pose_b;
-    const Vec3 axis = warm_rng.unit_vector();
-    w.pose_b.rotation = (axis_angle_small(axis, tol::kWarmRotationDeg * kPi / 180.0) * w.pose_b.rotation).normalized();
-    w.pose_b.translation += tol::kWarmTranslation * w.d * warm_rng.unit_vector();
-    if (finish_with_oracle(f) != CaseStatus::kOk || finish_with_oracle(w) != CaseStatus::kOk) {
-      why << "case far/warm, pair " << i << ": oracle failed";
-      message = why.str();
-      return CaseStatus::kOracleFailed;
-    }
-    far.pairs.push_back(std::move(f));
-    warm.pairs.push_back(std::move(w));
-  }
-  out.push_back(std::move(far));
-  out.push_back(std::move(warm));
   return CaseStatus::kOk;
 }
 
 namespace {
-void hash_bytes(std::uint64_t& h, const void* data, std::size_t n) {
-  const auto* bytes = static_cast<const unsigned char*>(data);
-  for (std::size_t k = 0; k < n; ++k) {
-    h ^= bytes[k];
-    h *= 0x100000001B3ULL;
-  }
-}
-void hash_double(std::uint64_t& h, double x) { hash_bytes(h, &x, sizeof x); }
-void hash_pose(std::uint64_t& h, const Pose& p) {
-  for (int k = 0; k < 4; ++k) hash_double(h, p.rotation.coeffs()[k]);
-  for (int k = 0; k < 3; ++k) hash_double(h, p.translation[k]);
+void hash_pose(Fnv1a64& h, const Pose& p) {
+  for (int k = 0; k < 4; ++k) h.add_double(p.rotation.coeffs()[k]);
+  for (int k = 0; k < 3; ++k) h.add_double(p.translation[k]);
 }
 }  // namespace
 
 std::uint64_t pair_geometry_hash(const std::vector<ContactCaseSet>& cases) {
-  std::uint64_t h = 0xCBF29CE484222325ULL;
+  Fnv1a64 h;
   for (const ContactCaseSet& c : cases)
     for (const ContactPairCase& p : c.pairs) {
       for (const Vec3& v : p.a.vertices())
-        for (int k = 0; k < 3; ++k) hash_double(h, v[k]);
+        for (int k = 0; k < 3; ++k) h.add_double(v[k]);
       for (const Vec3& v : p.b.vertices())
-        for (int k = 0; k < 3; ++k) hash_double(h, v[k]);
+        for (int k = 0; k < 3; ++k) h.add_double(v[k]);
       hash_pose(h, p.pose_a);
       hash_pose(h, p.pose_b);
-      hash_double(h, p.oracle.gap);
-      for (int k = 0; k < 3; ++k) hash_double(h, p.oracle.normal[k]);
+      h.add_double(p.oracle.gap);
+      for (int k = 0; k < 3; ++k) h.add_double(p.oracle.normal[k]);
     }
-  return h;
+  return h.value();
 }
 
 // ---------------------------------------------------------------- stability sweeps
@@ -364,125 +416,157 @@ Vec3 in_face_axis(Rng& rng) {
   return n > 0.0 ? Vec3(v / n) : Vec3(Vec3::UnitX());
 }
 
+// What a sweep's pair maker sees besides its stream: the unit cube and the overlap-1% random pairs that
+// origin_distance translates.
+struct SweepShapes {
+  ConvexPolyhedron cube;
+  double cube_d = 1.0;
+  ContactCaseSet base;
+};
+
+// Pair i of the cell with sweep value v and nominal overlap `overlap` (fraction of the cell's d).
+using SweepPairMaker = CaseStatus (*)(const ContactCaseOptions& opt, const SweepShapes& shapes, Rng& rng, double v,
+                                      double overlap, int i, ContactPairCase& p);
+
+// A flat grain of few vertices may not reach the deepest overlaps even with coincident centroids (no bracket): a
+// fresh pair is drawn then. The cell holds the pairs that can overlap that much.
+CaseStatus overlap_depth_pair(const ContactCaseOptions& opt, const SweepShapes&, Rng& rng, double v, double,
+                              int, ContactPairCase& p) {
+  CaseStatus s = random_pair(rng, opt, -v, 1.0, p);
+  for (int attempt = 1; s == CaseStatus::kSearchFailed && attempt < stol::kPairAttempts; ++attempt)
+    s = random_pair(rng, opt, -v, 1.0, p);
+  return s;
+}
+CaseStatus face_angle_pair(const ContactCaseOptions&, const SweepShapes& sh, Rng& rng, double v, double, int,
+                           ContactPairCase& p) {
+  p.a = sh.cube;
+  p.b = sh.cube;
+  p.pose_a = Pose{};
+  p.pose_b = Pose{};
+  p.pose_b.rotation = axis_angle_small(in_face_axis(rng), v);
+  const Vec3 start = lateral(rng, stol::kCubeLateral, 0.0);
+  const CaseStatus s =
+      place_at_gap(p, start, Vec3::UnitZ(), -stol::kSweepOverlap * sh.cube_d, sh.cube_d, 4.0 * sh.cube_d);
+  return s == CaseStatus::kOk ? rotate_pair_and_finish(rng, p) : s;
+}
+CaseStatus sliver_thickness_pair(const ContactCaseOptions&, const SweepShapes& sh, Rng& rng, double v,
+                                 double overlap, int, ContactPairCase& p) {
+  const double t = v * sh.cube_d;
+  ConvexPolyhedron sliver;
+  if (!make_box(Vec3(0.25, 0.25, 0.5 * t), sliver)) return CaseStatus::kGrainFailed;
+  p.a = sh.cube;
+  p.b = std::move(sliver);
+  p.pose_a = Pose{};
+  p.pose_b = Pose{};
+  p.pose_b.translation = lateral(rng, stol::kSliverLateral, 0.5 + 0.5 * t - overlap * sh.cube_d);
+  return rotate_pair_and_finish(rng, p);
+}
+CaseStatus size_ratio_sweep_pair(const ContactCaseOptions& opt, const SweepShapes&, Rng& rng, double v, double,
+                                 int, ContactPairCase& p) {
+  CaseStatus s = random_pair(rng, opt, -stol::kSweepOverlap, 1.0 / v, p, true);
+  for (int attempt = 1; s == CaseStatus::kSearchFailed && attempt < stol::kPairAttempts; ++attempt)
+    s = random_pair(rng, opt, -stol::kSweepOverlap, 1.0 / v, p, true);
+  p.d = diameter(p.b);
+  return s;
+}
+CaseStatus origin_distance_pair(const ContactCaseOptions&, const SweepShapes& sh, Rng& rng, double v, double,
+                                int i, ContactPairCase& p) {
+  p = sh.base.pairs[static_cast<std::size_t>(i)];
+  const Vec3 shift = v * p.d * rng.unit_vector();
+  p.pose_a.translation += shift;
+  p.pose_b.translation += shift;
+  return finish_with_oracle(p);
+}
+
+double sweep_overlap(double) { return stol::kSweepOverlap; }
+double overlap_is_value(double v) { return v; }
+double sliver_overlap(double v) { return v * stol::kSliverOverlapRatio; }
+
+struct SweepKind {
+  const char* name;
+  const char* unit;
+  const char* setup;
+  const std::vector<double>* values;
+  double (*overlap)(double value);   // nominal overlap of a cell, fraction of the cell's d
+  SweepPairMaker make;
+};
+
+// The sweeps in output order. Sweep k (from 0), cell c draws from seed ^ (kSeedGolden * (0x100 * (k + 1) + c)): the
+// order is part of the pairs' definition.
+const SweepKind kSweeps[] = {
+    {"overlap_depth", "overlap / d", "random grains, overlap = value * d (d = circumscribed diameter of A)",
+     &kDepthValues, overlap_is_value, overlap_depth_pair},
+    {"face_angle", "rad",
+     "two unit cubes, B's bottom face tilted by value against A's top face (random in-face axis), lateral offset "
+     "up to 0.4, overlap 1% of d, pair randomly rotated",
+     &kAngleValues, sweep_overlap, face_angle_pair},
+    {"sliver_thickness", "thickness / d",
+     "0.5 x 0.5 x t box face-down on a unit cube (d = cube's diameter), t = value * d, overlap 10% of t, lateral "
+     "offset up to 0.2, pair randomly rotated",
+     &kSliverValues, sliver_overlap, sliver_thickness_pair},
+    {"size_ratio", "d_A / d_B (nominal)",
+     "random grains, B's half-axes divided by value, overlap 1% of B's d; errors and floors scaled by B's d",
+     &kRatioValues, sweep_overlap, size_ratio_sweep_pair},
+    {"origin_distance", "distance / d",
+     "random grains at overlap 1% of d, both translated value * d from the origin (random direction)",
+     &kDistanceValues, sweep_overlap, origin_distance_pair},
+};
+
 }  // namespace
 
 std::vector<std::string> stability_sweep_names() {
-  return {"overlap_depth", "face_angle", "sliver_thickness", "size_ratio", "origin_distance"};
+  std::vector<std::string> names;
+  for (const SweepKind& k : kSweeps) names.emplace_back(k.name);
+  return names;
 }
 
 CaseStatus make_stability_sweeps(const ContactCaseOptions& opt, std::vector<StabilitySweep>& out,
                                  std::string& message) {
   out.clear();
-  ConvexPolyhedron cube;
-  if (!make_box(Vec3(0.5, 0.5, 0.5), cube)) {
-    message = "could not build the unit cube";
-    return CaseStatus::kGrainFailed;
-  }
-  const double cube_d = diameter(cube);
-  const std::uint64_t golden = 0x9E3779B97F4A7C15ULL;
-  const std::uint64_t sweep_stride = 0x100;   // cell seeds: opt.seed ^ golden * (sweep_stride * (sweep+1) + cell)
-  std::ostringstream why;
+  SweepShapes shapes;
+  if (!unit_cube(shapes.cube, shapes.cube_d, message)) return CaseStatus::kGrainFailed;
+  const std::uint64_t sweep_stride = 0x100;   // cell seeds: seed ^ kSeedGolden * (sweep_stride * (sweep+1) + cell)
 
   // The overlap-1% random pairs that origin_distance translates (built once, then shifted per cell).
-  ContactCaseSet base{"base", false, {}};
+  shapes.base.name = "base";
   {
-    Rng rng(opt.seed ^ (golden * (sweep_stride * 6)));
+    Rng rng(opt.seed ^ (kSeedGolden * (sweep_stride * 6)));
     for (int i = 0; i < opt.pairs; ++i) {
       ContactPairCase p;
       const CaseStatus s = random_pair(rng, opt, -stol::kSweepOverlap, 1.0, p);
       if (s != CaseStatus::kOk) {
+        std::ostringstream why;
         why << "sweep origin_distance, base pair " << i << ": " << to_string(s);
         message = why.str();
         return s;
       }
-      base.pairs.push_back(std::move(p));
+      shapes.base.pairs.push_back(std::move(p));
     }
   }
 
-  const std::vector<std::string> names = stability_sweep_names();
-  for (std::size_t si = 0; si < names.size(); ++si) {
+  std::uint64_t si = 0;
+  for (const SweepKind& kind : kSweeps) {
     StabilitySweep sw;
-    sw.name = names[si];
-    if (sw.name == "overlap_depth") {
-      sw.values = kDepthValues;
-      sw.unit = "overlap / d";
-      sw.setup = "random grains, overlap = value * d (d = circumscribed diameter of A)";
-    } else if (sw.name == "face_angle") {
-      sw.values = kAngleValues;
-      sw.unit = "rad";
-      sw.setup = "two unit cubes, B's bottom face tilted by value against A's top face (random in-face axis), "
-                 "lateral offset up to 0.4, overlap 1% of d, pair randomly rotated";
-    } else if (sw.name == "sliver_thickness") {
-      sw.values = kSliverValues;
-      sw.unit = "thickness / d";
-      sw.setup = "0.5 x 0.5 x t box face-down on a unit cube (d = cube's diameter), t = value * d, overlap 10% of t, "
-                 "lateral offset up to 0.2, pair randomly rotated";
-    } else if (sw.name == "size_ratio") {
-      sw.values = kRatioValues;
-      sw.unit = "d_A / d_B (nominal)";
-      sw.setup = "random grains, B's half-axes divided by value, overlap 1% of B's d; errors and floors scaled by B's d";
-    } else {
-      sw.values = kDistanceValues;
-      sw.unit = "distance / d";
-      sw.setup = "random grains at overlap 1% of d, both translated value * d from the origin (random direction)";
-    }
+    sw.name = kind.name;
+    sw.unit = kind.unit;
+    sw.setup = kind.setup;
+    sw.values = *kind.values;
     for (std::size_t ci = 0; ci < sw.values.size(); ++ci) {
       const double v = sw.values[ci];
-      double overlap = stol::kSweepOverlap;
-      if (sw.name == "overlap_depth") overlap = v;
-      if (sw.name == "sliver_thickness") overlap = v * stol::kSliverOverlapRatio;
+      const double overlap = kind.overlap(v);
       sw.overlap.push_back(overlap);
       sw.target.push_back(covered_by_target(overlap));
 
-      Rng rng(opt.seed ^ (golden * (sweep_stride * (si + 1) + ci)));
+      Rng rng(opt.seed ^ (kSeedGolden * (sweep_stride * (si + 1) + ci)));
       ContactCaseSet cell;
       std::ostringstream cell_name;
       cell_name << sw.name << "=" << v;
       cell.name = cell_name.str();
       for (int i = 0; i < opt.pairs; ++i) {
         ContactPairCase p;
-        CaseStatus s = CaseStatus::kOk;
-        if (sw.name == "overlap_depth") {
-          // A flat grain of few vertices may not reach the deepest overlaps even with coincident centroids
-          // (no bracket): a fresh pair is drawn then. The cell holds the pairs that can overlap that much.
-          s = random_pair(rng, opt, -v, 1.0, p);
-          for (int attempt = 1; s == CaseStatus::kSearchFailed && attempt < stol::kPairAttempts; ++attempt)
-            s = random_pair(rng, opt, -v, 1.0, p);
-        } else if (sw.name == "face_angle") {
-          p.a = cube;
-          p.b = cube;
-          p.pose_a = Pose{};
-          p.pose_b = Pose{};
-          p.pose_b.rotation = axis_angle_small(in_face_axis(rng), v);
-          const Vec3 start = lateral(rng, stol::kCubeLateral, 0.0);
-          s = place_at_gap(p, start, Vec3::UnitZ(), -stol::kSweepOverlap * cube_d, cube_d, 4.0 * cube_d);
-          if (s == CaseStatus::kOk) s = rotate_pair_and_finish(rng, p);
-        } else if (sw.name == "sliver_thickness") {
-          const double t = v * cube_d;
-          ConvexPolyhedron sliver;
-          if (!make_box(Vec3(0.25, 0.25, 0.5 * t), sliver)) {
-            s = CaseStatus::kGrainFailed;
-          } else {
-            p.a = cube;
-            p.b = std::move(sliver);
-            p.pose_a = Pose{};
-            p.pose_b = Pose{};
-            p.pose_b.translation = lateral(rng, stol::kSliverLateral, 0.5 + 0.5 * t - overlap * cube_d);
-            s = rotate_pair_and_finish(rng, p);
-          }
-        } else if (sw.name == "size_ratio") {
-          s = random_pair(rng, opt, -stol::kSweepOverlap, 1.0 / v, p, true);
-          for (int attempt = 1; s == CaseStatus::kSearchFailed && attempt < stol::kPairAttempts; ++attempt)
-            s = random_pair(rng, opt, -stol::kSweepOverlap, 1.0 / v, p, true);
-          p.d = diameter(p.b);
-        } else {
-          p = base.pairs[static_cast<std::size_t>(i)];
-          const Vec3 shift = v * p.d * rng.unit_vector();
-          p.pose_a.translation += shift;
-          p.pose_b.translation += shift;
-          s = finish_with_oracle(p);
-        }
+        const CaseStatus s = kind.make(opt, shapes, rng, v, overlap, i, p);
         if (s != CaseStatus::kOk) {
+          std::ostringstream why;
           why << "sweep " << cell.name << ", pair " << i << ": " << to_string(s);
           message = why.str();
           return s;
@@ -492,6 +576,7 @@ CaseStatus make_stability_sweeps(const ContactCaseOptions& opt, std::vector<Stab
       sw.cells.push_back(std::move(cell));
     }
     out.push_back(std::move(sw));
+    ++si;
   }
   return CaseStatus::kOk;
 }
@@ -637,4 +722,4 @@ std::unique_ptr<ref::ContactMethod> make_method(const std::string& name) {
   return nullptr;
 }
 
-}  // namespace crush::app
+}  // namespace crush::ref
