@@ -105,7 +105,8 @@ void run_common_plane(benchmark::State& state, bool warm) {
       const ContactResult r = common_plane_contact_with_stats(s.a[i], Pose(), s.b[i], warm ? s.pose_b[which][i] : s.pose_b[0][i],
                                                               opt, warm ? &s.cache[i] : nullptr, &st);
       benchmark::DoNotOptimize(r);
-      warm_epa += st.path == CommonPlanePath::kWarmEpa || st.path == CommonPlanePath::kWarmGjk;
+      warm_epa += st.path == CommonPlanePath::kWarmEpa || st.path == CommonPlanePath::kWarmGjk ||
+                  st.path == CommonPlanePath::kWarmFace;
       fallbacks += st.path == CommonPlanePath::kFallbackSat || st.path == CommonPlanePath::kFallbackDistance;
       ++queries;
       supports += st.support_calls;

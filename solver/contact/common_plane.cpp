@@ -25,6 +25,7 @@ const char* to_string(CommonPlanePath p) {
     case CommonPlanePath::kGjk: return "gjk";
     case CommonPlanePath::kGjkEpa: return "gjk_epa";
     case CommonPlanePath::kWarmEpa: return "warm_epa";
+    case CommonPlanePath::kWarmFace: return "warm_face";
     case CommonPlanePath::kWarmGjk: return "warm_gjk";
     case CommonPlanePath::kFallbackSat: return "fallback_sat";
     case CommonPlanePath::kFallbackDistance: return "fallback_distance";
@@ -38,18 +39,53 @@ bool finite_pose(const Pose& p) {
   return p.rotation.coeffs().allFinite() && p.translation.allFinite() && p.rotation.squaredNorm() > 0.0;
 }
 
+// Two running maxima (even and odd vertices) instead of one: a shorter dependency chain, the same value (a
+// maximum does not depend on the order).
 double max_radius2(const ConvexPolyhedron& p) {
-  double r2 = 0.0;
-  for (const Vec3& v : p.vertices()) r2 = std::max(r2, v.squaredNorm());
-  return r2;
+  const Vec3* v = p.vertices().data();
+  const int n = p.vertex_count();
+  double r0 = 0.0, r1 = 0.0;
+  int i = 0;
+  for (; i + 1 < n; i += 2) {
+    r0 = std::max(r0, v[i].squaredNorm());
+    r1 = std::max(r1, v[i + 1].squaredNorm());
+  }
+  if (i < n) r0 = std::max(r0, v[i].squaredNorm());
+  return std::max(r0, r1);
 }
 
-void store_polytope(const cp::EpaPolytope& poly, CommonPlaneCache& c) {
+// Stores the polytope EPA concluded on, with `closest` (the certified face) as face 0, its vertices as 0, 1, 2 in
+// the face's order and, as vertex 3, the polytope's vertex farthest below that face (the apex of the warm
+// certificate, cp::epa_warm_face). Faces keep their vertex order and their relative order; the other vertices
+// are numbered in the order the faces first use them.
+void store_polytope(const cp::EpaPolytope& poly, int closest, CommonPlaneCache& c) {
   int map[cp::kEpaMaxVertices];
   int face_map[cp::kEpaMaxFaces];
-  for (int k = 0; k < poly.vertex_count; ++k) map[k] = -1;
+  bool used[cp::kEpaMaxVertices];
+  for (int k = 0; k < poly.vertex_count; ++k) {
+    map[k] = -1;
+    used[k] = false;
+  }
+  for (int f = 0; f < poly.face_count; ++f)
+    if (poly.face[static_cast<std::size_t>(f)].alive)
+      for (int v : poly.face[static_cast<std::size_t>(f)].v) used[v] = true;
+  const cp::EpaFace& base = poly.face[static_cast<std::size_t>(closest)];
   int nv = 0, nf = 0;
+  for (int v : base.v) map[v] = nv++;
+  int apex = -1;
+  double apex_height = 0.0;
+  for (int k = 0; k < poly.vertex_count; ++k) {
+    if (!used[k] || map[k] >= 0) continue;
+    const double h = base.n.dot(poly.vert[static_cast<std::size_t>(k)].p);
+    if (apex < 0 || h < apex_height) {
+      apex = k;
+      apex_height = h;
+    }
+  }
+  if (apex >= 0) map[apex] = nv++;
+  face_map[closest] = nf++;
   for (int f = 0; f < poly.face_count; ++f) {
+    if (f == closest) continue;
     face_map[f] = -1;
     if (!poly.face[static_cast<std::size_t>(f)].alive) continue;
     face_map[f] = nf++;
@@ -82,6 +118,21 @@ void store_polytope(const cp::EpaPolytope& poly, CommonPlaneCache& c) {
   c.feature_kind = CommonPlaneFeature::kOverlapping;
   c.polytope_vertices = nv;
   c.polytope_faces = nf;
+}
+
+// The warm certificate's four points (cp::epa_warm_face): the cached polytope's vertices 0-3 (face 0 and the
+// apex, see store_polytope). False when the cache holds no such points for these shapes.
+bool load_warm_face(const CommonPlaneCache& c, const ConvexPolyhedron& a, const ConvexPolyhedron& b, int (&ia)[4],
+                    int (&ib)[4]) {
+  if (c.polytope_vertices < 4 || c.polytope_faces < 4) return false;
+  const auto& f0 = c.polytope_face[0];
+  if (f0[0] != 0 || f0[1] != 1 || f0[2] != 2) return false;
+  for (int k = 0; k < 4; ++k) {
+    ia[k] = c.polytope_a[static_cast<std::size_t>(k)];
+    ib[k] = c.polytope_b[static_cast<std::size_t>(k)];
+    if (ia[k] < 0 || ia[k] >= a.vertex_count() || ib[k] < 0 || ib[k] >= b.vertex_count()) return false;
+  }
+  return true;
 }
 
 bool load_polytope(const CommonPlaneCache& c, const ConvexPolyhedron& a, const ConvexPolyhedron& b,
@@ -167,17 +218,35 @@ ContactResult common_plane_contact_with_stats(const ConvexPolyhedron& a, const P
   cp::Simplex last_simplex;
   bool separated = false;
 
-  // 1. Warm, overlapping: continue EPA from the cached polytope if it is still a convex inner polytope.
-  if (warm && cache->feature_kind == CommonPlaneFeature::kOverlapping && load_polytope(*cache, a, b, poly) && cp::epa_refresh(pair, poly)) {
-    const cp::EpaResult er = cp::epa_run(pair, poly, max_it);
-    st.epa_iterations = er.iterations;
-    if (er.outcome == cp::EpaOutcome::kConverged) {
-      n = -er.u;
-      gap = -er.depth;
-      done = true;
-      have_polytope = true;
-      polytope_unchanged = !er.expanded;
-      st.path = CommonPlanePath::kWarmEpa;
+  int closest_face = -1;   // the face EPA concluded on (store_polytope puts it first)
+  // 1. Warm, overlapping. (a) The cached closest face and apex (four points) certify the answer with one
+  // support query when the face is still the closest of their tetrahedron and still on M's boundary. (b) Else
+  // EPA continues from the whole cached polytope if it is still a convex inner polytope.
+  if (warm && cache->feature_kind == CommonPlaneFeature::kOverlapping) {
+    int ia[4], ib[4];
+    if (load_warm_face(*cache, a, b, ia, ib)) {
+      const cp::EpaResult er = cp::epa_warm_face(pair, ia, ib);
+      st.epa_iterations = er.iterations;
+      if (er.outcome == cp::EpaOutcome::kConverged) {
+        n = -er.u;
+        gap = -er.depth;
+        done = true;
+        polytope_unchanged = true;
+        st.path = CommonPlanePath::kWarmFace;
+      }
+    }
+    if (!done && load_polytope(*cache, a, b, poly) && cp::epa_refresh(pair, poly)) {
+      const cp::EpaResult er = cp::epa_run(pair, poly, max_it);
+      st.epa_iterations += er.iterations;
+      if (er.outcome == cp::EpaOutcome::kConverged) {
+        n = -er.u;
+        gap = -er.depth;
+        done = true;
+        have_polytope = true;
+        closest_face = er.face;
+        polytope_unchanged = !er.expanded && er.face == 0;
+        st.path = CommonPlanePath::kWarmEpa;
+      }
     }
   }
   // 2. GJK (warm from the cached simplex when the pair was separated).
@@ -215,6 +284,7 @@ ContactResult common_plane_contact_with_stats(const ConvexPolyhedron& a, const P
           gap = -er.depth;
           done = true;
           have_polytope = true;
+          closest_face = er.face;
           st.path = CommonPlanePath::kGjkEpa;
         }
       }
@@ -289,7 +359,7 @@ ContactResult common_plane_contact_with_stats(const ConvexPolyhedron& a, const P
       }
     } else if (have_polytope) {
       cache->simplex_count = 0;
-      store_polytope(poly, *cache);
+      store_polytope(poly, closest_face, *cache);
     } else {
       cache->simplex_count = 0;
       cache->polytope_vertices = 0;

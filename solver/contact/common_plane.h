@@ -108,6 +108,7 @@ enum class CommonPlanePath : std::uint8_t {
   kWarmGjk,        // separated: GJK from the cached simplex
   kFallbackSat,    // the fast path reported failure: exhaustive separating axes (exact, slow)
   kFallbackDistance,   // ... and exhaustive feature-pair distance
+  kWarmFace,       // overlapping: the cached closest face and apex certified the answer (one support query)
 };
 const char* to_string(CommonPlanePath p);
 

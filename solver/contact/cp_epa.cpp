@@ -12,19 +12,8 @@ constexpr int kPrev[3] = {2, 0, 1};
 
 // Normal and offset of face f from its vertices. false if the face has (relatively) zero area.
 bool face_plane(EpaPolytope& poly, EpaFace& f) {
-  const Vec3& a = poly.vert[static_cast<std::size_t>(f.v[0])].p;
-  const Vec3& b = poly.vert[static_cast<std::size_t>(f.v[1])].p;
-  const Vec3& c = poly.vert[static_cast<std::size_t>(f.v[2])].p;
-  const Vec3 ab = b - a, ac = c - a, bc = c - b;
-  const Vec3 n = ab.cross(ac);
-  const double len = n.norm();
-  const double longest2 = std::fmax(ab.squaredNorm(), std::fmax(ac.squaredNorm(), bc.squaredNorm()));
-  if (!(len > contact_tol::kParallel * longest2)) return false;
-  f.n = n / len;
-  // Offset from the vertex nearest the origin's foot is not needed: all three agree to rounding;
-  // the mean is symmetric in the vertices (same bits for any rotation of the vertex order).
-  f.d = (f.n.dot(a) + f.n.dot(b) + f.n.dot(c)) / 3.0;
-  return true;
+  return triangle_plane(poly.vert[static_cast<std::size_t>(f.v[0])].p, poly.vert[static_cast<std::size_t>(f.v[1])].p,
+                        poly.vert[static_cast<std::size_t>(f.v[2])].p, f.n, f.d);
 }
 
 int new_face(EpaPolytope& poly, int a, int b, int c) {
@@ -142,6 +131,58 @@ bool full_dimension_candidate(const MPoint* pts, int count, const MPoint& w, dou
 }
 
 }  // namespace
+
+bool triangle_plane(const Vec3& a, const Vec3& b, const Vec3& c, Vec3& n, double& d) {
+  const Vec3 ab = b - a, ac = c - a, bc = c - b;
+  const Vec3 m = ab.cross(ac);
+  const double len = m.norm();
+  // The longest edge (squared): plain comparisons, not fmax (a library call here; the values are finite or the
+  // test below fails on the NaN of len either way).
+  const double ab2 = ab.squaredNorm(), ac2 = ac.squaredNorm(), bc2 = bc.squaredNorm();
+  const double longest2 = ab2 > ac2 ? (ab2 > bc2 ? ab2 : bc2) : (ac2 > bc2 ? ac2 : bc2);
+  if (!(len > contact_tol::kParallel * longest2)) return false;
+  n = m / len;
+  // Offset from the vertex nearest the origin's foot is not needed: all three agree to rounding;
+  // the mean is symmetric in the vertices (same bits for any rotation of the vertex order).
+  d = (n.dot(a) + n.dot(b) + n.dot(c)) / 3.0;
+  return true;
+}
+
+EpaResult epa_warm_face(Pair& pair, const int (&ia)[4], const int (&ib)[4]) {
+  EpaResult res;
+  res.outcome = EpaOutcome::kDegenerate;
+  Vec3 p[4];
+  for (int k = 0; k < 4; ++k) p[k] = pair.point(ia[k], ib[k]);
+  Vec3 n;
+  double d = 0.0;
+  if (!triangle_plane(p[0], p[1], p[2], n, d)) return res;
+  const double touch = contact_tol::kTouching * pair.scale;
+  // The origin inside (or within rounding of) the face, the apex clearly below it.
+  if (d < -touch || !(n.dot(p[3]) - d < -contact_tol::kConvexSlack * pair.scale)) return res;
+  // The three side faces of the tetrahedron (outward for an apex below (0, 1, 2), as in epa_init_from_simplex)
+  // must all lie farther from the origin than the face: then the face is the tetrahedron's closest.
+  static constexpr int kSide[3][3] = {{0, 3, 1}, {1, 3, 2}, {2, 3, 0}};
+  for (const auto& sd : kSide) {
+    Vec3 m;
+    double e = 0.0;
+    if (!triangle_plane(p[sd[0]], p[sd[1]], p[sd[2]], m, e) || !(e > d)) return res;
+  }
+  res.iterations = 1;
+  const MPoint w = pair.support(n);
+  const double h = n.dot(w.p);
+  bool known = false;
+  for (int k = 0; k < 3; ++k) known = known || (ia[k] == w.ia && ib[k] == w.ib);
+  if (!known && !(h - d <= pair.epa_stop * pair.scale)) {
+    res.outcome = EpaOutcome::kNotConverged;
+    return res;
+  }
+  res.u = n;
+  res.depth = h;
+  res.lower = d;
+  res.face = 0;
+  res.outcome = EpaOutcome::kConverged;
+  return res;
+}
 
 bool epa_init_from_simplex(Pair& pair, const Simplex& s, EpaPolytope& poly) {
   MPoint pts[4];

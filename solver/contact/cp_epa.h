@@ -80,4 +80,20 @@ bool epa_refresh(Pair& pair, EpaPolytope& poly);
 
 EpaResult epa_run(Pair& pair, EpaPolytope& poly, int max_iterations);
 
+// Plane of the triangle (a, b, c), outward by the vertex order (counter-clockwise seen from outside): unit normal
+// n and offset d = n . x, as EPA computes every face (same bits). false if the triangle has (relatively) zero area.
+bool triangle_plane(const Vec3& a, const Vec3& b, const Vec3& c, Vec3& n, double& d);
+
+// The warm start's cheap certificate, from four points of M = B - A given by their vertex index pairs (ia[k],
+// ib[k]), re-evaluated at the new poses: the face (0, 1, 2), outward, and an apex 3 below it. The tetrahedron T of
+// the four points lies inside M (its vertices are points of M). If the origin lies inside T with the face (0, 1,
+// 2) its closest face (every side face farther from the origin than the face's offset d), then the depth of M is
+// at least d (the EPA lower bound for the inner polytope T); one support query along the face's normal n gives
+// the upper bound h = h_M(n). The result is kConverged when h - d is within the EPA stop tolerance (or the
+// support is a vertex of the face), exactly as epa_run concludes on that face (same arithmetic, same bits);
+// kDegenerate when the tetrahedron does not certify (a flat or inverted tetrahedron, a closer side face, the
+// origin outside the face), kNotConverged when the bracket is too wide (the face moved off M's boundary). The
+// caller then runs EPA on the whole cached polytope.
+EpaResult epa_warm_face(Pair& pair, const int (&ia)[4], const int (&ib)[4]);
+
 }  // namespace crush::cp

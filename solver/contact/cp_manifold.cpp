@@ -40,8 +40,21 @@ int support_set(const ConvexPolyhedron& p, const Vec3& d, double tol, int hint, 
 // Faces containing vertex v: the two faces of each edge (v, u) over v's neighbours u. The edge of a vertex
 // pair is looked up by binary search (the edge list is sorted in practice); if the list were not sorted
 // the lookup misses and a linear scan answers instead, so the result never depends on that.
+// A polyhedron of few faces (kScanFacesMax) is scanned face by face instead (ascending, the same set): one
+// sequential pass over the face lists instead of a binary search per edge (measured faster).
+constexpr int kScanFacesMax = 2 * kScanSupportMaxVertices;
+
 int faces_at_vertex(const ConvexPolyhedron& p, int v, int* out) {
   int count = 0;
+  if (p.face_count() <= kScanFacesMax) {
+    for (int f = 0; f < p.face_count() && count < kMaxSupport; ++f)
+      for (int i : p.face(f))
+        if (i == v) {
+          out[count++] = f;
+          break;
+        }
+    return count;
+  }
   auto add = [&](int f) {
     for (int k = 0; k < count; ++k)
       if (out[k] == f) return;

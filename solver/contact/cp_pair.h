@@ -34,6 +34,8 @@ inline int climb_support(const ConvexPolyhedron& p, const Vec3& d, int start) {
 
 // Vertex maximising d . x by a full scan (ties: the lowest index). For small vertex counts this beats
 // the climb: no data-dependent walk over the adjacency, a linear stream the compiler keeps in registers.
+// (Two SSE2 versions with the same bits, two vertices per step, were slower here than this loop: 9-18% on the
+// whole cold query, measured interleaved in one process.)
 inline int scan_support(const ConvexPolyhedron& p, const Vec3& d) {
   const Vec3* v = p.vertices().data();
   const int n = p.vertex_count();

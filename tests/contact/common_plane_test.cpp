@@ -473,11 +473,77 @@ TEST(CommonPlane, WarmStartGivesTheColdAnswerAfterSmallMotions) {
       EXPECT_LE(angle_between(w.normal, c.normal), 1e-9);
       EXPECT_EQ(w.point_count, c.point_count);
       if (c.gap < 0.0) ++overlapping;
-      if (st.path == CommonPlanePath::kWarmEpa) ++warm_epa;
+      if (st.path == CommonPlanePath::kWarmEpa || st.path == CommonPlanePath::kWarmFace) ++warm_epa;
     }
   }
   // The warm path must actually be taken for most overlapping steps (else the cache does nothing).
   EXPECT_GT(warm_epa, overlapping / 2);
+}
+
+// The cheap warm certificate (the cached closest face and apex, one support query: kWarmFace) answers most
+// shallow steps, and its answer is the cold one: gap to 1e-13 (the EPA bracket is 1e-13 s), normal to 1e-9 rad,
+// the same manifold point count. Deep overlaps (20% of d) need the whole cached polytope (kWarmEpa).
+TEST(CommonPlane, WarmFaceCertificateAnswersShallowStepsExactly) {
+  Rng rng(515);
+  int steps = 0, warm_face = 0, deep_steps = 0, deep_warm = 0;
+  for (int k = 0; k < 24; ++k) {
+    const ConvexPolyhedron a = grain(30, rng.next_u64()), b = grain(30, rng.next_u64());
+    const bool deep = k % 4 == 3;
+    const Pose pb = place(a, b, rng.unit_vector(), rng.rotation(), deep ? -0.2 : -0.01);
+    CommonPlaneCache cache;
+    common_plane_contact(a, Pose(), b, pb, {}, &cache);
+    ASSERT_EQ(cache.feature_kind, CommonPlaneFeature::kOverlapping);
+    Pose moved = pb;
+    for (int step = 0; step < 4; ++step) {
+      moved.rotation = axis_angle(0.5 * M_PI / 180.0, rng.unit_vector()) * moved.rotation;
+      moved.translation += 0.002 * rng.unit_vector();
+      CommonPlaneStats st;
+      const ContactResult w = common_plane_contact_with_stats(a, Pose(), b, moved, {}, &cache, &st);
+      CommonPlaneOptions cold_opt;
+      cold_opt.warm_start = false;
+      const ContactResult c = common_plane_contact(a, Pose(), b, moved, cold_opt);
+      ASSERT_EQ(w.status, ContactStatus::kOk);
+      EXPECT_NEAR(w.gap, c.gap, 1e-13);
+      EXPECT_LE(angle_between(w.normal, c.normal), 1e-9);
+      EXPECT_EQ(w.point_count, c.point_count);
+      if (deep) {
+        ++deep_steps;
+        deep_warm += st.path == CommonPlanePath::kWarmEpa || st.path == CommonPlanePath::kWarmFace;
+      } else {
+        ++steps;
+        warm_face += st.path == CommonPlanePath::kWarmFace;
+        if (st.path == CommonPlanePath::kWarmFace) EXPECT_EQ(st.support_calls, 1);
+      }
+    }
+  }
+  EXPECT_GT(warm_face, steps / 2);
+  EXPECT_GT(deep_warm, deep_steps / 2);
+}
+
+// The certificate is checked at the new poses, never assumed: a cache from a pose far away (30 degrees, a
+// tenth of d) or from another pair of grains with as many vertices gives the cold answer all the same.
+TEST(CommonPlane, StaleOrForeignCacheGivesTheColdAnswer) {
+  Rng rng(525);
+  for (int k = 0; k < 16; ++k) {
+    const ConvexPolyhedron a = grain(30, rng.next_u64()), b = grain(30, rng.next_u64());
+    const ConvexPolyhedron c = grain(30, rng.next_u64()), e = grain(30, rng.next_u64());
+    const Pose pb = place(a, b, rng.unit_vector(), rng.rotation(), -0.01 * (1 + k % 5));
+    CommonPlaneCache stale, foreign;
+    Pose far = pb;
+    far.rotation = axis_angle(30.0 * M_PI / 180.0, rng.unit_vector()) * far.rotation;
+    far.translation += 0.2 * rng.unit_vector();
+    common_plane_contact(a, Pose(), b, far, {}, &stale);
+    common_plane_contact(c, Pose(), e, place(c, e, rng.unit_vector(), rng.rotation(), -0.02), {}, &foreign);
+    CommonPlaneOptions cold_opt;
+    cold_opt.warm_start = false;
+    const ContactResult cold = common_plane_contact(a, Pose(), b, pb, cold_opt);
+    for (CommonPlaneCache* cache : {&stale, &foreign}) {
+      const ContactResult w = common_plane_contact(a, Pose(), b, pb, {}, cache);
+      ASSERT_EQ(w.status, ContactStatus::kOk);
+      EXPECT_NEAR(w.gap, cold.gap, 1e-13);
+      EXPECT_LE(angle_between(w.normal, cold.normal), 1e-9);
+    }
+  }
 }
 
 TEST(CommonPlane, ExhaustiveFallbackIsExactWhenTheFastPathGivesUp) {
