@@ -13,7 +13,9 @@
 // Per method and cell: failure_rate, status_failure_rate, normal_failure_rate, gap_failure_rate, status_failures
 // (counts by name: the status, or "missed_overlap"), normal_err_p99
 // and gap_err_p99 (nearest rank over the pairs with a measurement, null when none) and ns_per_pair (median of
-// one cold pass: a rough figure; contact-check is the timing tool).
+// one pass, cold or with --warm warm: a rough figure; contact-check is the timing tool).
+// --warm: every pair is queried with a cache filled one step of motion earlier (reference/contact_cases.h,
+// add_previous_steps): the map of the warm path.
 #include <unistd.h>
 
 #include <algorithm>
@@ -49,6 +51,7 @@ struct StabilityOptions {
   std::string json_file;
   std::string png_file;
   std::vector<std::string> methods;
+  bool warm = false;
   std::string python = CRUSHBENCH_PYTHON_EXE;
   std::string script = CRUSHBENCH_DATA_DIR "/../scripts/plot_stability.py";
 };
@@ -132,6 +135,7 @@ int run_contact_stability(const StabilityOptions& o) {
   std::string why;
   if (ref::make_stability_sweeps(copt, sweeps, why) != ref::CaseStatus::kOk)
     throw app::UsageError("could not build the pairs: " + why);
+  if (o.warm) ref::add_previous_steps(sweeps, o.seed);
 
   nlohmann::ordered_json j;
   {
@@ -148,10 +152,12 @@ int run_contact_stability(const StabilityOptions& o) {
   j["pairs"] = o.pairs;
   j["seed"] = o.seed;
   j["vertices"] = o.vertices;
+  j["warm"] = o.warm;
   j["sweeps"] = nlohmann::ordered_json::object();
   std::ostringstream table;
   table << "contact-stability: " << o.pairs << " pairs per cell, seed " << o.seed << ", " << o.vertices
-        << " vertices; failure = status not ok, missed overlap, normal error > " << stol::kNormalErr
+        << " vertices" << (o.warm ? ", warm (each cache filled one step of motion earlier)" : "")
+        << "; failure = status not ok, missed overlap, normal error > " << stol::kNormalErr
         << " rad or relative gap error > " << stol::kGapErr << "\n";
   table << "failure rate per cell ('*' = cell under the issue's accuracy target, overlap >= "
         << stol::kTargetOverlap << " d)\n";
@@ -263,6 +269,9 @@ const bool registered = crush::app::register_command(
            ->capture_default_str();
        sub.add_option("--json", o->json_file, "write the map as JSON to this file (no table on stdout)");
        sub.add_option("--png", o->png_file, "draw the heat map to this PNG (scripts/plot_stability.py)");
+       sub.add_flag("--warm", o->warm,
+                    "query warm: every pair's cache (for methods that keep one) is filled one step of motion earlier "
+                    "(0.5 degrees, 0.1% of d); the pairs and the oracle are the same");
        sub.add_option("--methods", o->methods,
                       "comma-separated method names (default: common_plane and every reference adapter, not the "
                       "oracle)")

@@ -581,6 +581,21 @@ CaseStatus make_stability_sweeps(const ContactCaseOptions& opt, std::vector<Stab
   return CaseStatus::kOk;
 }
 
+void add_previous_steps(std::vector<StabilitySweep>& sweeps, std::uint64_t seed) {
+  Rng rng(seed ^ (kSeedGolden * 0x7777));
+  for (StabilitySweep& sw : sweeps)
+    for (ContactCaseSet& cell : sw.cells)
+      for (ContactPairCase& p : cell.pairs) {
+        p.has_previous = true;
+        p.prev_pose_a = p.pose_a;
+        p.prev_pose_b = p.pose_b;
+        const Vec3 axis = rng.unit_vector();
+        p.prev_pose_b.rotation =
+            (axis_angle_small(axis, -tol::kWarmRotationDeg * kPi / 180.0) * p.pose_b.rotation).normalized();
+        p.prev_pose_b.translation += tol::kWarmTranslation * p.d * rng.unit_vector();
+      }
+}
+
 // ---------------------------------------------------------------- evaluation against the oracle
 
 std::optional<double> percentile(std::vector<double> v, double q) {

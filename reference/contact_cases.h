@@ -159,6 +159,12 @@ std::vector<std::string> stability_sweep_names();
 CaseStatus make_stability_sweeps(const ContactCaseOptions& opt, std::vector<StabilitySweep>& out,
                                  std::string& message);
 
+// The warm variant of a case set (contact-stability --warm): every pair gets a previous step, B one step of motion
+// earlier (rotated back by kWarmRotationDeg about a random axis and moved by kWarmTranslation d in a random
+// direction, from the stream `seed`), so that a method with a cache is queried warm there (run_method). The pair
+// itself, its oracle and its target are unchanged.
+void add_previous_steps(std::vector<StabilitySweep>& sweeps, std::uint64_t seed);
+
 // ---------------------------------------------------------------- evaluation against the oracle (shared)
 // Percentile by nearest rank: the value at rank ceil(q n) of the n sorted values; nullopt when n = 0.
 std::optional<double> percentile(std::vector<double> v, double q);

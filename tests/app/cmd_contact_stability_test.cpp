@@ -138,6 +138,21 @@ TEST(ContactStability, CommonPlaneHasNoFailuresUnderTheTargets) {
   EXPECT_EQ(target_cells, 28);   // 3 depths, 8 angles, 1 sliver, 9 size ratios, 7 distances
 }
 
+// --warm: the same pairs, each queried with a cache filled one step of motion earlier; the common plane's warm
+// path has no failure in any cell (every cell overlaps), and the oracle's gaps are those of the cold map.
+TEST(ContactStability, WarmCommonPlaneHasNoFailures) {
+  const nlohmann::json warm = run_json("--pairs 4 --seed 7 --methods common_plane --warm", "warm");
+  const nlohmann::json cold = run_json("--pairs 4 --seed 7 --methods common_plane", "warm_cold");
+  EXPECT_TRUE(warm["warm"].get<bool>());
+  EXPECT_FALSE(cold["warm"].get<bool>());
+  for (const auto& name : kSweeps) {
+    const auto& cp = warm["sweeps"][name]["methods"]["common_plane"];
+    for (std::size_t k = 0; k < cp["failure_rate"].size(); ++k)
+      EXPECT_EQ(cp["failure_rate"][k].get<double>(), 0.0) << name << " " << warm["sweeps"][name]["values"][k];
+    EXPECT_EQ(warm["sweeps"][name]["values"], cold["sweeps"][name]["values"]);
+  }
+}
+
 // The map sees failures when there are some: the common plane with its EPA/GJK stop tolerance loosened to
 // 1e-1 s is off by far more than 1e-6 on deep pairs (measured: all of them at 0.3 d).
 TEST(ContactStability, LooseCommonPlaneFailsOnDeepPairs) {
