@@ -8,6 +8,8 @@
 //
 // Cold: the stateless call. Warm: SweepAndPrune, each iteration fed the scene moved by a small
 // motion (every box shifted by up to 0.01 per axis, alternating between two precomputed copies).
+// The tracked BM_BroadPhaseCold and BM_BroadPhaseWarm report `ratio`, their CPU time over the uniform grid
+// baseline's (UniformGridBaseline, below) on the same boxes in the same iterations (bench_baseline.h).
 //
 //   build-*/bench_contact --benchmark_filter=BM_BroadPhase
 #include <benchmark/benchmark.h>
@@ -18,6 +20,7 @@
 #include <tuple>
 #include <vector>
 
+#include "benchmarks/contact/bench_baseline.h"
 #include "solver/common/rng.h"
 #include "solver/contact/broad_phase.h"
 
@@ -83,113 +86,6 @@ void set_counters(benchmark::State& state, std::size_t pairs, const BroadPhaseSt
   state.counters["s_per_grain"] =
       benchmark::Counter(n, benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
 }
-
-void run_cold(benchmark::State& state, const BroadPhaseOptions& options) {
-  const std::vector<Aabb> boxes = packing_scene(static_cast<int>(state.range(0)), 7);
-  std::vector<OverlapPair> pairs;
-  BroadPhaseStats stats;
-  for (auto _ : state) {
-    if (find_overlapping_pairs(boxes, pairs, options, &stats) != BroadPhaseStatus::kOk) {
-      state.SkipWithError("broad phase failed");
-      break;
-    }
-    benchmark::DoNotOptimize(pairs.data());
-  }
-  set_counters(state, pairs.size(), stats);
-}
-
-void BM_BroadPhaseCold(benchmark::State& state) { run_cold(state, {}); }
-BENCHMARK(BM_BroadPhaseCold)->Arg(1000)->Arg(10000)->Arg(100000)->Unit(benchmark::kMicrosecond);
-
-// Same scene with the grains numbered in a spatial order (by cell of a 2-unit grid, x-major, then z)
-// instead of at random: the gathers and the final pair sort then touch memory almost sequentially.
-// Shows what renumbering the grains spatially (as solvers do for cache locality) would give.
-void BM_BroadPhaseColdSpatialIndexOrder(benchmark::State& state) {
-  std::vector<Aabb> boxes = packing_scene(static_cast<int>(state.range(0)), 7);
-  const auto cell = [](const Aabb& b) {
-    return std::make_tuple(std::floor(b.lo.x() / 2.0), std::floor(b.lo.y() / 2.0), b.lo.z());
-  };
-  std::sort(boxes.begin(), boxes.end(), [&](const Aabb& a, const Aabb& b) { return cell(a) < cell(b); });
-  std::vector<OverlapPair> pairs;
-  BroadPhaseStats stats;
-  for (auto _ : state) {
-    find_overlapping_pairs(boxes, pairs, {}, &stats);
-    benchmark::DoNotOptimize(pairs.data());
-  }
-  set_counters(state, pairs.size(), stats);
-}
-BENCHMARK(BM_BroadPhaseColdSpatialIndexOrder)->Arg(100000)->Unit(benchmark::kMicrosecond);
-
-void BM_BroadPhaseColdTwoThreads(benchmark::State& state) {
-  BroadPhaseOptions options;
-  options.threads = 2;
-  run_cold(state, options);
-}
-BENCHMARK(BM_BroadPhaseColdTwoThreads)->Arg(10000)->Arg(100000)->UseRealTime()->Unit(benchmark::kMicrosecond);
-
-// The plain one-axis sweep, for comparison: not tight in 3-D (~N^(2/3) candidates per grain).
-void BM_BroadPhaseColdPlainSap(benchmark::State& state) {
-  BroadPhaseOptions options;
-  options.use_columns = false;
-  run_cold(state, options);
-}
-BENCHMARK(BM_BroadPhaseColdPlainSap)->Arg(1000)->Arg(10000)->Arg(100000)->Unit(benchmark::kMicrosecond);
-
-void run_warm(benchmark::State& state, const BroadPhaseOptions& options, double motion = kWarmMotion) {
-  const int n = static_cast<int>(state.range(0));
-  const std::vector<Aabb> a = packing_scene(n, 7);
-  const std::vector<Aabb> b = moved(a, 8, motion);
-  SweepAndPrune sap(options);
-  std::vector<OverlapPair> pairs;
-  sap.update(a, pairs);  // the cold start is not timed
-  bool flip = true;
-  std::int64_t shifts = 0, full_sorts = 0;
-  for (auto _ : state) {
-    if (sap.update(flip ? b : a, pairs) != BroadPhaseStatus::kOk) {
-      state.SkipWithError("broad phase failed");
-      break;
-    }
-    benchmark::DoNotOptimize(pairs.data());
-    flip = !flip;
-    shifts += sap.last_stats().insertion_shifts;
-    full_sorts += sap.last_stats().full_sort ? 1 : 0;
-  }
-  set_counters(state, pairs.size(), sap.last_stats());
-  state.counters["shifts_per_grain"] =
-      static_cast<double>(shifts) / static_cast<double>(std::max<std::int64_t>(state.iterations(), 1)) / n;
-  state.counters["full_sorts"] = static_cast<double>(full_sorts);
-}
-
-void BM_BroadPhaseWarm(benchmark::State& state) { run_warm(state, {}); }
-BENCHMARK(BM_BroadPhaseWarm)->Arg(1000)->Arg(10000)->Arg(100000)->Unit(benchmark::kMicrosecond);
-
-void BM_BroadPhaseWarmSmallMotion(benchmark::State& state) { run_warm(state, {}, kWarmSmallMotion); }
-BENCHMARK(BM_BroadPhaseWarmSmallMotion)->Arg(10000)->Arg(100000)->Unit(benchmark::kMicrosecond);
-
-void BM_BroadPhaseWarmTwoThreads(benchmark::State& state) {
-  BroadPhaseOptions options;
-  options.threads = 2;
-  run_warm(state, options);
-}
-BENCHMARK(BM_BroadPhaseWarmTwoThreads)->Arg(10000)->Arg(100000)->UseRealTime()->Unit(benchmark::kMicrosecond);
-
-// Column width sweep at N = 10^5 (argument: width / mean extent x 10), used to choose the default.
-void BM_BroadPhaseColumnWidth(benchmark::State& state) {
-  const std::vector<Aabb> boxes = packing_scene(100000, 7);
-  BroadPhaseOptions options;
-  options.column_width_per_mean_extent = 0.1 * static_cast<double>(state.range(0));
-  std::vector<OverlapPair> pairs;
-  BroadPhaseStats stats;
-  for (auto _ : state) {
-    find_overlapping_pairs(boxes, pairs, options, &stats);
-    benchmark::DoNotOptimize(pairs.data());
-  }
-  state.SetItemsProcessed(state.iterations() * 100000);
-  state.counters["pairs"] = static_cast<double>(pairs.size());
-  state.counters["candidates_per_grain"] = static_cast<double>(stats.candidate_tests) / 1e5;
-  state.counters["entries_per_grain"] = static_cast<double>(stats.column_entries) / 1e5;
-}
-BENCHMARK(BM_BroadPhaseColumnWidth)->DenseRange(5, 40, 5)->Unit(benchmark::kMicrosecond);
 
 // Baseline for the choice of method: a uniform 3-D grid with cells as large as the largest box.
 // Each box is filed under the cell of its low corner; a box's partners then have their low corner
@@ -265,6 +161,146 @@ class UniformGridBaseline {
   std::vector<std::size_t> start_, cell_of_;
   std::vector<int> members_;
 };
+
+// with_baseline: the tracked benchmarks also time the uniform grid (UniformGridBaseline) on the same boxes in
+// every iteration, with the benchmark's timer paused, and report ratio = their CPU time over the grid's
+// (bench_baseline.h). Single-threaded only (the clock is this thread's).
+void run_cold(benchmark::State& state, const BroadPhaseOptions& options, bool with_baseline = false) {
+  const std::vector<Aabb> boxes = packing_scene(static_cast<int>(state.range(0)), 7);
+  std::vector<OverlapPair> pairs, grid_pairs;
+  BroadPhaseStats stats;
+  UniformGridBaseline grid;
+  bench::BaselineRatio ratio;
+  for (auto _ : state) {
+    ratio.start_measured();
+    const BroadPhaseStatus st = find_overlapping_pairs(boxes, pairs, options, &stats);
+    ratio.stop_measured();
+    if (st != BroadPhaseStatus::kOk) {
+      state.SkipWithError("broad phase failed");
+      break;
+    }
+    benchmark::DoNotOptimize(pairs.data());
+    if (with_baseline) {
+      state.PauseTiming();
+      ratio.start_baseline();
+      grid.find(boxes, grid_pairs);
+      ratio.stop_baseline();
+      benchmark::DoNotOptimize(grid_pairs.data());
+      state.ResumeTiming();
+    }
+  }
+  set_counters(state, pairs.size(), stats);
+  if (with_baseline) ratio.set_counters(state, static_cast<double>(state.iterations() * state.range(0)));
+}
+
+void BM_BroadPhaseCold(benchmark::State& state) { run_cold(state, {}, true); }
+BENCHMARK(BM_BroadPhaseCold)->Arg(1000)->Arg(10000)->Arg(100000)->Unit(benchmark::kMicrosecond);
+
+// Same scene with the grains numbered in a spatial order (by cell of a 2-unit grid, x-major, then z)
+// instead of at random: the gathers and the final pair sort then touch memory almost sequentially.
+// Shows what renumbering the grains spatially (as solvers do for cache locality) would give.
+void BM_BroadPhaseColdSpatialIndexOrder(benchmark::State& state) {
+  std::vector<Aabb> boxes = packing_scene(static_cast<int>(state.range(0)), 7);
+  const auto cell = [](const Aabb& b) {
+    return std::make_tuple(std::floor(b.lo.x() / 2.0), std::floor(b.lo.y() / 2.0), b.lo.z());
+  };
+  std::sort(boxes.begin(), boxes.end(), [&](const Aabb& a, const Aabb& b) { return cell(a) < cell(b); });
+  std::vector<OverlapPair> pairs;
+  BroadPhaseStats stats;
+  for (auto _ : state) {
+    find_overlapping_pairs(boxes, pairs, {}, &stats);
+    benchmark::DoNotOptimize(pairs.data());
+  }
+  set_counters(state, pairs.size(), stats);
+}
+BENCHMARK(BM_BroadPhaseColdSpatialIndexOrder)->Arg(100000)->Unit(benchmark::kMicrosecond);
+
+void BM_BroadPhaseColdTwoThreads(benchmark::State& state) {
+  BroadPhaseOptions options;
+  options.threads = 2;
+  run_cold(state, options);
+}
+BENCHMARK(BM_BroadPhaseColdTwoThreads)->Arg(10000)->Arg(100000)->UseRealTime()->Unit(benchmark::kMicrosecond);
+
+// The plain one-axis sweep, for comparison: not tight in 3-D (~N^(2/3) candidates per grain).
+void BM_BroadPhaseColdPlainSap(benchmark::State& state) {
+  BroadPhaseOptions options;
+  options.use_columns = false;
+  run_cold(state, options);
+}
+BENCHMARK(BM_BroadPhaseColdPlainSap)->Arg(1000)->Arg(10000)->Arg(100000)->Unit(benchmark::kMicrosecond);
+
+// with_baseline: as in run_cold, the uniform grid on the same (moved) boxes.
+void run_warm(benchmark::State& state, const BroadPhaseOptions& options, double motion = kWarmMotion,
+              bool with_baseline = false) {
+  const int n = static_cast<int>(state.range(0));
+  const std::vector<Aabb> a = packing_scene(n, 7);
+  const std::vector<Aabb> b = moved(a, 8, motion);
+  SweepAndPrune sap(options);
+  std::vector<OverlapPair> pairs, grid_pairs;
+  sap.update(a, pairs);  // the cold start is not timed
+  bool flip = true;
+  std::int64_t shifts = 0, full_sorts = 0;
+  UniformGridBaseline grid;
+  bench::BaselineRatio ratio;
+  for (auto _ : state) {
+    ratio.start_measured();
+    const BroadPhaseStatus st = sap.update(flip ? b : a, pairs);
+    ratio.stop_measured();
+    if (st != BroadPhaseStatus::kOk) {
+      state.SkipWithError("broad phase failed");
+      break;
+    }
+    benchmark::DoNotOptimize(pairs.data());
+    if (with_baseline) {
+      state.PauseTiming();
+      ratio.start_baseline();
+      grid.find(flip ? b : a, grid_pairs);
+      ratio.stop_baseline();
+      benchmark::DoNotOptimize(grid_pairs.data());
+      state.ResumeTiming();
+    }
+    flip = !flip;
+    shifts += sap.last_stats().insertion_shifts;
+    full_sorts += sap.last_stats().full_sort ? 1 : 0;
+  }
+  set_counters(state, pairs.size(), sap.last_stats());
+  state.counters["shifts_per_grain"] =
+      static_cast<double>(shifts) / static_cast<double>(std::max<std::int64_t>(state.iterations(), 1)) / n;
+  state.counters["full_sorts"] = static_cast<double>(full_sorts);
+  if (with_baseline) ratio.set_counters(state, static_cast<double>(state.iterations()) * n);
+}
+
+void BM_BroadPhaseWarm(benchmark::State& state) { run_warm(state, {}, kWarmMotion, true); }
+BENCHMARK(BM_BroadPhaseWarm)->Arg(1000)->Arg(10000)->Arg(100000)->Unit(benchmark::kMicrosecond);
+
+void BM_BroadPhaseWarmSmallMotion(benchmark::State& state) { run_warm(state, {}, kWarmSmallMotion); }
+BENCHMARK(BM_BroadPhaseWarmSmallMotion)->Arg(10000)->Arg(100000)->Unit(benchmark::kMicrosecond);
+
+void BM_BroadPhaseWarmTwoThreads(benchmark::State& state) {
+  BroadPhaseOptions options;
+  options.threads = 2;
+  run_warm(state, options);
+}
+BENCHMARK(BM_BroadPhaseWarmTwoThreads)->Arg(10000)->Arg(100000)->UseRealTime()->Unit(benchmark::kMicrosecond);
+
+// Column width sweep at N = 10^5 (argument: width / mean extent x 10), used to choose the default.
+void BM_BroadPhaseColumnWidth(benchmark::State& state) {
+  const std::vector<Aabb> boxes = packing_scene(100000, 7);
+  BroadPhaseOptions options;
+  options.column_width_per_mean_extent = 0.1 * static_cast<double>(state.range(0));
+  std::vector<OverlapPair> pairs;
+  BroadPhaseStats stats;
+  for (auto _ : state) {
+    find_overlapping_pairs(boxes, pairs, options, &stats);
+    benchmark::DoNotOptimize(pairs.data());
+  }
+  state.SetItemsProcessed(state.iterations() * 100000);
+  state.counters["pairs"] = static_cast<double>(pairs.size());
+  state.counters["candidates_per_grain"] = static_cast<double>(stats.candidate_tests) / 1e5;
+  state.counters["entries_per_grain"] = static_cast<double>(stats.column_entries) / 1e5;
+}
+BENCHMARK(BM_BroadPhaseColumnWidth)->DenseRange(5, 40, 5)->Unit(benchmark::kMicrosecond);
 
 void BM_BroadPhaseUniformGridBaseline(benchmark::State& state) {
   const std::vector<Aabb> boxes = packing_scene(static_cast<int>(state.range(0)), 7);

@@ -6,6 +6,11 @@
 // alternates between them with the cache left by the previous query, so every warm query is one time
 // step of motion away from its cache (no cache copy inside the timed loop).
 //
+// The tracked figure (scripts/bench-compare) is the counter `ratio`: the common plane's CPU time over libccd
+// MPR's (ccdMPRPenetration, cold) on the same 128 pairs at the same poses, both measured in every iteration
+// (bench_baseline.h): a slower or busier machine slows both alike. The benchmark's own time is the common
+// plane's alone (the MPR pass runs with the timer paused); `baseline_ns` is MPR's time per pair.
+//
 // Run: build/bench_contact --benchmark_filter=CommonPlane --benchmark_min_time=0.2
 #include <benchmark/benchmark.h>
 
@@ -15,6 +20,7 @@
 #include <map>
 #include <vector>
 
+#include "benchmarks/contact/bench_baseline.h"
 #include "solver/common/rng.h"
 #include "solver/contact/common_plane.h"
 #include "solver/geometry/random_grain.h"
@@ -23,6 +29,18 @@ namespace crush {
 namespace {
 
 constexpr int kPairs = 128;
+
+// How this program's own code was built, in the JSON's context (Google Benchmark's library_build_type is the
+// library's, "debug" for Debian's package): "release" when optimised with NDEBUG. scripts/bench-compare --keep
+// keeps only release results of bench_contact.
+const bool kBuildContext = [] {
+#if defined(NDEBUG) && defined(__OPTIMIZE__)
+  benchmark::AddCustomContext("crushbench_build", "release");
+#else
+  benchmark::AddCustomContext("crushbench_build", "debug");
+#endif
+  return true;
+}();
 
 struct PairSet {
   std::vector<ConvexPolyhedron> a, b;
@@ -78,55 +96,6 @@ const PairSet& pair_set(int vertices, int regime) {
   return s;
 }
 
-void run_common_plane(benchmark::State& state, bool warm) {
-  const int vertices = static_cast<int>(state.range(0));
-  const int regime = static_cast<int>(state.range(1));
-  const bool manifold = state.range(2) != 0;
-  const PairSet& cs = pair_set(vertices, regime);
-  PairSet& s = const_cast<PairSet&>(cs);
-  CommonPlaneOptions opt;
-  opt.manifold = manifold;
-  opt.warm_start = warm;
-  // Warm: prime every cache at pose 0.
-  if (warm)
-    for (int k = 0; k < kPairs; ++k) {
-      s.cache[static_cast<std::size_t>(k)] = CommonPlaneCache{};
-      common_plane_contact(s.a[static_cast<std::size_t>(k)], Pose(), s.b[static_cast<std::size_t>(k)], s.pose_b[0][static_cast<std::size_t>(k)], opt,
-                           &s.cache[static_cast<std::size_t>(k)]);
-    }
-  std::int64_t n = 0;
-  int which = 1;
-  int warm_epa = 0, fallbacks = 0, queries = 0;
-  double supports = 0, gjk_it = 0, epa_it = 0;
-  for (auto _ : state) {
-    for (int k = 0; k < kPairs; ++k) {
-      const std::size_t i = static_cast<std::size_t>(k);
-      CommonPlaneStats st;
-      const ContactResult r = common_plane_contact_with_stats(s.a[i], Pose(), s.b[i], warm ? s.pose_b[which][i] : s.pose_b[0][i],
-                                                              opt, warm ? &s.cache[i] : nullptr, &st);
-      benchmark::DoNotOptimize(r);
-      warm_epa += st.path == CommonPlanePath::kWarmEpa || st.path == CommonPlanePath::kWarmGjk ||
-                  st.path == CommonPlanePath::kWarmFace;
-      fallbacks += st.path == CommonPlanePath::kFallbackSat || st.path == CommonPlanePath::kFallbackDistance;
-      ++queries;
-      supports += st.support_calls;
-      gjk_it += st.gjk_iterations;
-      epa_it += st.epa_iterations;
-    }
-    n += kPairs;
-    which ^= 1;
-  }
-  state.SetItemsProcessed(n);
-  state.counters["warm_hit"] = static_cast<double>(warm_epa) / std::max(1, queries);
-  state.counters["supports"] = supports / std::max(1, queries);
-  state.counters["gjk_it"] = gjk_it / std::max(1, queries);
-  state.counters["epa_it"] = epa_it / std::max(1, queries);
-  state.counters["fallback"] = static_cast<double>(fallbacks) / std::max(1, queries);
-}
-
-void BM_CommonPlaneCold(benchmark::State& state) { run_common_plane(state, false); }
-void BM_CommonPlaneWarm(benchmark::State& state) { run_common_plane(state, true); }
-
 // ---------------------------------------------------------------- libccd MPR baseline
 void mpr_support(const void* obj, const ccd_vec3_t* dir, ccd_vec3_t* out) {
   const auto& v = *static_cast<const std::vector<Vec3>*>(obj);
@@ -151,26 +120,96 @@ void mpr_center(const void* obj, ccd_vec3_t* c) {
   ccdVec3Set(c, m.x(), m.y(), m.z());
 }
 
-void BM_CommonPlaneBaselineMPR(benchmark::State& state) {
-  const int vertices = static_cast<int>(state.range(0));
-  const int regime = static_cast<int>(state.range(1));
-  const PairSet& s = pair_set(vertices, regime);
+// One MPR pass over the pair set at pose `which` of B (what the baseline benchmark and the ratio time).
+void mpr_pass(const PairSet& s, int which, const ccd_t& ccd) {
+  for (int k = 0; k < kPairs; ++k) {
+    ccd_real_t depth = 0;
+    ccd_vec3_t dir, pos;
+    const int hit = ccdMPRPenetration(&s.world_a[static_cast<std::size_t>(k)],
+                                      &s.world_b[which][static_cast<std::size_t>(k)], &ccd, &depth, &dir, &pos);
+    benchmark::DoNotOptimize(hit);
+    benchmark::DoNotOptimize(depth);
+  }
+}
+
+ccd_t mpr_setup() {
   ccd_t ccd;
   CCD_INIT(&ccd);
   ccd.support1 = mpr_support;
   ccd.support2 = mpr_support;
   ccd.center1 = mpr_center;
   ccd.center2 = mpr_center;
+  return ccd;
+}
+
+void run_common_plane(benchmark::State& state, bool warm) {
+  const int vertices = static_cast<int>(state.range(0));
+  const int regime = static_cast<int>(state.range(1));
+  const bool manifold = state.range(2) != 0;
+  const PairSet& cs = pair_set(vertices, regime);
+  PairSet& s = const_cast<PairSet&>(cs);
+  CommonPlaneOptions opt;
+  opt.manifold = manifold;
+  opt.warm_start = warm;
+  // Warm: prime every cache at pose 0.
+  if (warm)
+    for (int k = 0; k < kPairs; ++k) {
+      s.cache[static_cast<std::size_t>(k)] = CommonPlaneCache{};
+      common_plane_contact(s.a[static_cast<std::size_t>(k)], Pose(), s.b[static_cast<std::size_t>(k)], s.pose_b[0][static_cast<std::size_t>(k)], opt,
+                           &s.cache[static_cast<std::size_t>(k)]);
+    }
+  std::int64_t n = 0;
+  int which = 1;
+  int warm_epa = 0, fallbacks = 0, queries = 0;
+  double supports = 0, gjk_it = 0, epa_it = 0;
+  const ccd_t ccd = mpr_setup();
+  bench::BaselineRatio ratio;
+  for (auto _ : state) {
+    const int at = warm ? which : 0;
+    ratio.start_measured();
+    for (int k = 0; k < kPairs; ++k) {
+      const std::size_t i = static_cast<std::size_t>(k);
+      CommonPlaneStats st;
+      const ContactResult r = common_plane_contact_with_stats(s.a[i], Pose(), s.b[i], warm ? s.pose_b[which][i] : s.pose_b[0][i],
+                                                              opt, warm ? &s.cache[i] : nullptr, &st);
+      benchmark::DoNotOptimize(r);
+      warm_epa += st.path == CommonPlanePath::kWarmEpa || st.path == CommonPlanePath::kWarmGjk ||
+                  st.path == CommonPlanePath::kWarmFace;
+      fallbacks += st.path == CommonPlanePath::kFallbackSat || st.path == CommonPlanePath::kFallbackDistance;
+      ++queries;
+      supports += st.support_calls;
+      gjk_it += st.gjk_iterations;
+      epa_it += st.epa_iterations;
+    }
+    ratio.stop_measured();
+    state.PauseTiming();
+    ratio.start_baseline();
+    mpr_pass(s, at, ccd);
+    ratio.stop_baseline();
+    state.ResumeTiming();
+    n += kPairs;
+    which ^= 1;
+  }
+  state.SetItemsProcessed(n);
+  ratio.set_counters(state, static_cast<double>(n));
+  state.counters["warm_hit"] = static_cast<double>(warm_epa) / std::max(1, queries);
+  state.counters["supports"] = supports / std::max(1, queries);
+  state.counters["gjk_it"] = gjk_it / std::max(1, queries);
+  state.counters["epa_it"] = epa_it / std::max(1, queries);
+  state.counters["fallback"] = static_cast<double>(fallbacks) / std::max(1, queries);
+}
+
+void BM_CommonPlaneCold(benchmark::State& state) { run_common_plane(state, false); }
+void BM_CommonPlaneWarm(benchmark::State& state) { run_common_plane(state, true); }
+
+void BM_CommonPlaneBaselineMPR(benchmark::State& state) {
+  const int vertices = static_cast<int>(state.range(0));
+  const int regime = static_cast<int>(state.range(1));
+  const PairSet& s = pair_set(vertices, regime);
+  const ccd_t ccd = mpr_setup();
   std::int64_t n = 0;
   for (auto _ : state) {
-    for (int k = 0; k < kPairs; ++k) {
-      ccd_real_t depth = 0;
-      ccd_vec3_t dir, pos;
-      const int hit = ccdMPRPenetration(&s.world_a[static_cast<std::size_t>(k)], &s.world_b[0][static_cast<std::size_t>(k)], &ccd, &depth,
-                                        &dir, &pos);
-      benchmark::DoNotOptimize(hit);
-      benchmark::DoNotOptimize(depth);
-    }
+    mpr_pass(s, 0, ccd);
     n += kPairs;
   }
   state.SetItemsProcessed(n);
