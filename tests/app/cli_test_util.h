@@ -26,13 +26,12 @@ inline std::string read_file(const std::string& path) {
   return s.str();
 }
 
-// Runs `build/crushbench ARGS` through the shell; ARGS is pasted verbatim (quote as in a shell).
-inline CliResult run_crushbench(const std::string& args) {
+// Runs COMMAND through the shell (pasted verbatim: quote as in a shell) and captures exit code, stdout, stderr.
+inline CliResult run_command(const std::string& command) {
   static int counter = 0;
   const std::string base = std::string(CRUSHBENCH_BINARY_DIR) + "/cli_test_" + std::to_string(::getpid()) + "_" +
                            std::to_string(counter++);
-  const std::string cmd = std::string(CRUSHBENCH_BINARY_DIR) + "/crushbench " + args + " >" + base + ".out 2>" +
-                          base + ".err </dev/null";
+  const std::string cmd = command + " >" + base + ".out 2>" + base + ".err </dev/null";
   const int status = std::system(cmd.c_str());
   CliResult r;
   r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
@@ -41,6 +40,11 @@ inline CliResult run_crushbench(const std::string& args) {
   std::remove((base + ".out").c_str());
   std::remove((base + ".err").c_str());
   return r;
+}
+
+// Runs `build/crushbench ARGS` through the shell; ARGS is pasted verbatim (quote as in a shell).
+inline CliResult run_crushbench(const std::string& args) {
+  return run_command(std::string(CRUSHBENCH_BINARY_DIR) + "/crushbench " + args);
 }
 
 inline int count_lines(const std::string& s) {
