@@ -93,7 +93,9 @@ bool triangle_plane(const Vec3& a, const Vec3& b, const Vec3& c, Vec3& n, double
 // support is a vertex of the face), exactly as epa_run concludes on that face (same arithmetic, same bits);
 // kDegenerate when the tetrahedron does not certify (a flat or inverted tetrahedron, a closer side face, the
 // origin outside the face), kNotConverged when the bracket is too wide (the face moved off M's boundary). The
-// caller then runs EPA on the whole cached polytope.
+// caller then runs EPA on the whole cached polytope. (Adding the vertices across the face's edges to the
+// tetrahedron certified a quarter more shallow pairs but cost as much as it saved: after a shallow contact the
+// whole cached polytope has only about 7 vertices and 10 faces.)
 EpaResult epa_warm_face(Pair& pair, const int (&ia)[4], const int (&ib)[4]);
 
 }  // namespace crush::cp
