@@ -34,30 +34,21 @@ inline int climb_support(const ConvexPolyhedron& p, const Vec3& d, int start) {
 
 // Vertex maximising d . x by a full scan (ties: the lowest index). For small vertex counts this beats
 // the climb: no data-dependent walk over the adjacency, a linear stream the compiler keeps in registers.
-// Two running maxima, over the even and over the odd vertices, are merged at the end (the larger, a tie to the
-// lower index): the result of one running maximum, with two independent chains (measured 20% faster per scan;
-// two SSE2 versions with the same bits were slower than either).
+// (Tried, with the same bits, and slower on the whole query, measured interleaved in one process: two SSE2
+// versions, two vertices per step, by 9-18% cold; two running maxima, faster per scan in isolation, by 26% on
+// deep cold queries.)
 inline int scan_support(const ConvexPolyhedron& p, const Vec3& d) {
   const Vec3* v = p.vertices().data();
   const int n = p.vertex_count();
-  if (n < 2) return 0;
-  int b0 = 0, b1 = 1;
-  double d0 = d.dot(v[0]), d1 = d.dot(v[1]);
-  int i = 2;
-  for (; i + 1 < n; i += 2) {
-    const double x0 = d.dot(v[i]), x1 = d.dot(v[i + 1]);
-    if (x0 > d0) {
-      d0 = x0;
-      b0 = i;
-    }
-    if (x1 > d1) {
-      d1 = x1;
-      b1 = i + 1;
+  int best = 0;
+  double bd = d.dot(v[0]);
+  for (int i = 1; i < n; ++i) {
+    const double x = d.dot(v[i]);
+    if (x > bd) {
+      bd = x;
+      best = i;
     }
   }
-  const bool odd = d1 > d0 || (d1 == d0 && b1 < b0);
-  int best = odd ? b1 : b0;
-  if (i < n && d.dot(v[i]) > (odd ? d1 : d0)) best = i;
   return best;
 }
 
