@@ -219,6 +219,14 @@ ContactResult common_plane_contact_with_stats(const ConvexPolyhedron& a, const P
   bool separated = false;
 
   int closest_face = -1;   // the face EPA concluded on (store_polytope puts it first)
+  // An EPA conclusion (converged): the contact normal is minus M's outward normal there, the gap minus the depth.
+  const auto conclude = [&](const cp::EpaResult& er, CommonPlanePath path) {
+    n = -er.u;
+    gap = -er.depth;
+    done = true;
+    closest_face = er.face;
+    st.path = path;
+  };
   // 1. Warm, overlapping. (a) The cached closest face and apex (four points) certify the answer with one
   // support query when the face is still the closest of their tetrahedron and still on M's boundary. (b) Else
   // EPA continues from the whole cached polytope if it is still a convex inner polytope.
@@ -228,24 +236,17 @@ ContactResult common_plane_contact_with_stats(const ConvexPolyhedron& a, const P
       const cp::EpaResult er = cp::epa_warm_face(pair, ia, ib);
       st.epa_iterations = er.iterations;
       if (er.outcome == cp::EpaOutcome::kConverged) {
-        n = -er.u;
-        gap = -er.depth;
-        done = true;
+        conclude(er, CommonPlanePath::kWarmFace);
         polytope_unchanged = true;
-        st.path = CommonPlanePath::kWarmFace;
       }
     }
     if (!done && load_polytope(*cache, a, b, poly) && cp::epa_refresh(pair, poly)) {
       const cp::EpaResult er = cp::epa_run(pair, poly, max_it);
       st.epa_iterations += er.iterations;
       if (er.outcome == cp::EpaOutcome::kConverged) {
-        n = -er.u;
-        gap = -er.depth;
-        done = true;
+        conclude(er, CommonPlanePath::kWarmEpa);
         have_polytope = true;
-        closest_face = er.face;
         polytope_unchanged = !er.expanded && er.face == 0;
-        st.path = CommonPlanePath::kWarmEpa;
       }
     }
   }
@@ -280,12 +281,8 @@ ContactResult common_plane_contact_with_stats(const ConvexPolyhedron& a, const P
         const cp::EpaResult er = cp::epa_run(pair, poly, max_it);
         st.epa_iterations = er.iterations;
         if (er.outcome == cp::EpaOutcome::kConverged) {
-          n = -er.u;
-          gap = -er.depth;
-          done = true;
+          conclude(er, CommonPlanePath::kGjkEpa);
           have_polytope = true;
-          closest_face = er.face;
-          st.path = CommonPlanePath::kGjkEpa;
         }
       }
     }

@@ -449,6 +449,23 @@ TEST(CommonPlane, InvariantUnderCommonRigidMotionAndSwap) {
   }
 }
 
+// One warm query at `moved` with `cache`, checked against the cold query there: the gap to 1e-13 (the EPA
+// bracket is 1e-13 s), the normal to 1e-9 rad, the same manifold point count. Returns the warm path's stats.
+CommonPlaneStats expect_warm_is_cold(const ConvexPolyhedron& a, const ConvexPolyhedron& b, const Pose& moved,
+                                     CommonPlaneCache& cache, double* cold_gap = nullptr) {
+  CommonPlaneStats st;
+  const ContactResult w = common_plane_contact_with_stats(a, Pose(), b, moved, {}, &cache, &st);
+  CommonPlaneOptions cold_opt;
+  cold_opt.warm_start = false;
+  const ContactResult c = common_plane_contact(a, Pose(), b, moved, cold_opt);
+  EXPECT_EQ(w.status, ContactStatus::kOk);
+  EXPECT_NEAR(w.gap, c.gap, 1e-13);
+  EXPECT_LE(angle_between(w.normal, c.normal), 1e-9);
+  EXPECT_EQ(w.point_count, c.point_count);
+  if (cold_gap) *cold_gap = c.gap;
+  return st;
+}
+
 TEST(CommonPlane, WarmStartGivesTheColdAnswerAfterSmallMotions) {
   Rng rng(505);
   int warm_epa = 0, overlapping = 0;
@@ -463,16 +480,9 @@ TEST(CommonPlane, WarmStartGivesTheColdAnswerAfterSmallMotions) {
       // 0.5 degrees and 0.1% of d per step.
       moved.rotation = axis_angle(0.5 * M_PI / 180.0, rng.unit_vector()) * moved.rotation;
       moved.translation += 0.002 * rng.unit_vector();
-      CommonPlaneStats st;
-      const ContactResult w = common_plane_contact_with_stats(a, Pose(), b, moved, {}, &cache, &st);
-      CommonPlaneOptions cold_opt;
-      cold_opt.warm_start = false;
-      const ContactResult c = common_plane_contact(a, Pose(), b, moved, cold_opt);
-      ASSERT_EQ(w.status, ContactStatus::kOk);
-      EXPECT_NEAR(w.gap, c.gap, 1e-13);
-      EXPECT_LE(angle_between(w.normal, c.normal), 1e-9);
-      EXPECT_EQ(w.point_count, c.point_count);
-      if (c.gap < 0.0) ++overlapping;
+      double cold_gap = 0.0;
+      const CommonPlaneStats st = expect_warm_is_cold(a, b, moved, cache, &cold_gap);
+      if (cold_gap < 0.0) ++overlapping;
       if (st.path == CommonPlanePath::kWarmEpa || st.path == CommonPlanePath::kWarmFace) ++warm_epa;
     }
   }
@@ -481,8 +491,8 @@ TEST(CommonPlane, WarmStartGivesTheColdAnswerAfterSmallMotions) {
 }
 
 // The cheap warm certificate (the cached closest face and apex, one support query: kWarmFace) answers most
-// shallow steps, and its answer is the cold one: gap to 1e-13 (the EPA bracket is 1e-13 s), normal to 1e-9 rad,
-// the same manifold point count. Deep overlaps (20% of d) need the whole cached polytope (kWarmEpa).
+// shallow steps, and its answer is the cold one (expect_warm_is_cold). Deep overlaps (20% of d) need the whole
+// cached polytope (kWarmEpa).
 TEST(CommonPlane, WarmFaceCertificateAnswersShallowStepsExactly) {
   Rng rng(515);
   int steps = 0, warm_face = 0, deep_steps = 0, deep_warm = 0;
@@ -497,22 +507,16 @@ TEST(CommonPlane, WarmFaceCertificateAnswersShallowStepsExactly) {
     for (int step = 0; step < 4; ++step) {
       moved.rotation = axis_angle(0.5 * M_PI / 180.0, rng.unit_vector()) * moved.rotation;
       moved.translation += 0.002 * rng.unit_vector();
-      CommonPlaneStats st;
-      const ContactResult w = common_plane_contact_with_stats(a, Pose(), b, moved, {}, &cache, &st);
-      CommonPlaneOptions cold_opt;
-      cold_opt.warm_start = false;
-      const ContactResult c = common_plane_contact(a, Pose(), b, moved, cold_opt);
-      ASSERT_EQ(w.status, ContactStatus::kOk);
-      EXPECT_NEAR(w.gap, c.gap, 1e-13);
-      EXPECT_LE(angle_between(w.normal, c.normal), 1e-9);
-      EXPECT_EQ(w.point_count, c.point_count);
+      const CommonPlaneStats st = expect_warm_is_cold(a, b, moved, cache);
       if (deep) {
         ++deep_steps;
         deep_warm += st.path == CommonPlanePath::kWarmEpa || st.path == CommonPlanePath::kWarmFace;
       } else {
         ++steps;
         warm_face += st.path == CommonPlanePath::kWarmFace;
-        if (st.path == CommonPlanePath::kWarmFace) EXPECT_EQ(st.support_calls, 1);
+        if (st.path == CommonPlanePath::kWarmFace) {
+          EXPECT_EQ(st.support_calls, 1);
+        }
       }
     }
   }
