@@ -1,8 +1,8 @@
 // crushbench contact-stability: the stability map. For every narrow-phase method, the failure rate over sweeps
 // of overlap depth, face-face angle, sliver thickness, size ratio and distance from the origin (the pairs of
-// app/contact_cases.h, make_stability_sweeps), against the exact oracle.
+// reference/contact_cases.h, make_stability_sweeps), against the exact oracle.
 //
-// A pair fails (stability_tol in app/contact_cases.h) when
+// A pair fails (stability_tol in reference/contact_cases.h) when
 //   - its status is not kOk, or the method says apart where the oracle overlaps (status failure), or
 //   - its normal is more than kNormalErr = 1e-6 rad from the oracle's (normal failure), or
 //   - its relative gap error |gap - gap_o| / max(|gap_o|, 1e-3 d) exceeds kGapErr = 1e-6 (gap failure).
@@ -13,7 +13,9 @@
 // Per method and cell: failure_rate, status_failure_rate, normal_failure_rate, gap_failure_rate, status_failures
 // (counts by name: the status, or "missed_overlap"), normal_err_p99
 // and gap_err_p99 (nearest rank over the pairs with a measurement, null when none) and ns_per_pair (median of
-// one cold pass: a rough figure; contact-check is the timing tool).
+// one pass, cold or with --warm warm: a rough figure; contact-check is the timing tool).
+// --warm: every pair is queried with a cache filled one step of motion earlier (reference/contact_cases.h,
+// add_previous_steps): the map of the warm path.
 #include <unistd.h>
 
 #include <algorithm>
@@ -30,14 +32,14 @@
 #include <nlohmann/json.hpp>
 
 #include "app/command.h"
-#include "app/contact_cases.h"
 #include "app/io/atomic_file.h"
+#include "reference/contact_cases.h"
 #include "reference/contact_method.h"
 
 namespace {
 
-using crush::app::ContactCaseSet;
-namespace stol = crush::app::stability_tol;
+using crush::ref::ContactCaseSet;
+namespace stol = crush::ref::stability_tol;
 
 // One pass: the map is about correctness; contact-check times with repeats.
 constexpr int kTimingRepeats = 1;
@@ -49,6 +51,7 @@ struct StabilityOptions {
   std::string json_file;
   std::string png_file;
   std::vector<std::string> methods;
+  bool warm = false;
   std::string python = CRUSHBENCH_PYTHON_EXE;
   std::string script = CRUSHBENCH_DATA_DIR "/../scripts/plot_stability.py";
 };
@@ -60,13 +63,13 @@ struct CellSummary {
 };
 
 CellSummary run_cell(const crush::ref::ContactMethod& method, const ContactCaseSet& cell) {
-  const crush::app::MethodRun run = crush::app::run_method(method, cell, kTimingRepeats);
+  const crush::ref::MethodRun run = crush::ref::run_method(method, cell, kTimingRepeats);
   int failed = 0, status_failed = 0, normal_failed = 0, gap_failed = 0;
   std::vector<double> normal_err, gap_err;
   std::map<std::string, int> counts;
   for (std::size_t i = 0; i < cell.pairs.size(); ++i) {
-    const crush::app::PairComparison c =
-        crush::app::compare_with_oracle(cell.pairs[i], cell.absolute_gap_error, run.results[i]);
+    const crush::ref::PairComparison c =
+        crush::ref::compare_with_oracle(cell.pairs[i], cell.absolute_gap_error, run.results[i]);
     if (c.normal_err) normal_err.push_back(*c.normal_err);
     if (c.gap_err) gap_err.push_back(*c.gap_err);
     const bool status_fail = !c.status_ok || c.missed_overlap;
@@ -85,9 +88,9 @@ CellSummary run_cell(const crush::ref::ContactMethod& method, const ContactCaseS
   s.status_rate = status_failed / n;
   s.normal_rate = normal_failed / n;
   s.gap_rate = gap_failed / n;
-  s.ns = *crush::app::percentile(run.ns, 0.5);
-  s.normal_p99 = crush::app::percentile(normal_err, 0.99);
-  s.gap_p99 = crush::app::percentile(gap_err, 0.99);
+  s.ns = *crush::ref::percentile(run.ns, 0.5);
+  s.normal_p99 = crush::ref::percentile(normal_err, 0.99);
+  s.gap_p99 = crush::ref::percentile(gap_err, 0.99);
   s.status_counts = std::move(counts);
   return s;
 }
@@ -109,7 +112,7 @@ int run_contact_stability(const StabilityOptions& o) {
   const std::vector<std::string> names = o.methods.empty() ? all : o.methods;
   std::vector<std::unique_ptr<ref::ContactMethod>> methods;
   for (const std::string& name : names) {
-    auto m = app::make_method(name);
+    auto m = ref::make_method(name);
     if (!m) {
       std::string valid;
       for (const auto& v : ref::contact_method_names()) valid += (valid.empty() ? "" : ", ") + v;
@@ -124,21 +127,22 @@ int run_contact_stability(const StabilityOptions& o) {
     if (!f->empty() && !io::can_write_later(*f, why)) throw app::UsageError("cannot write " + *f + ": " + why);
   }
 
-  app::ContactCaseOptions copt;
+  ref::ContactCaseOptions copt;
   copt.pairs = o.pairs;
   copt.seed = o.seed;
   copt.vertices = o.vertices;
-  std::vector<app::StabilitySweep> sweeps;
+  std::vector<ref::StabilitySweep> sweeps;
   std::string why;
-  if (app::make_stability_sweeps(copt, sweeps, why) != app::CaseStatus::kOk)
+  if (ref::make_stability_sweeps(copt, sweeps, why) != ref::CaseStatus::kOk)
     throw app::UsageError("could not build the pairs: " + why);
+  if (o.warm) ref::add_previous_steps(sweeps, o.seed);
 
   nlohmann::ordered_json j;
   {
     j["tolerance"] = {
         {"normal_err_rad", stol::kNormalErr},
         {"gap_err_rel", stol::kGapErr},
-        {"gap_err_floor", app::contact_case_tol::kGapErrorFloor},
+        {"gap_err_floor", ref::contact_case_tol::kGapErrorFloor},
         {"rule", "a pair fails when its status is not ok, it misses an overlap, its normal is more than "
                  "normal_err_rad from the oracle's, or |gap - gap_oracle| / max(|gap_oracle|, gap_err_floor d) "
                  "> gap_err_rel"},
@@ -148,16 +152,18 @@ int run_contact_stability(const StabilityOptions& o) {
   j["pairs"] = o.pairs;
   j["seed"] = o.seed;
   j["vertices"] = o.vertices;
+  j["warm"] = o.warm;
   j["sweeps"] = nlohmann::ordered_json::object();
   std::ostringstream table;
   table << "contact-stability: " << o.pairs << " pairs per cell, seed " << o.seed << ", " << o.vertices
-        << " vertices; failure = status not ok, missed overlap, normal error > " << stol::kNormalErr
+        << " vertices" << (o.warm ? ", warm (each cache filled one step of motion earlier)" : "")
+        << "; failure = status not ok, missed overlap, normal error > " << stol::kNormalErr
         << " rad or relative gap error > " << stol::kGapErr << "\n";
   table << "failure rate per cell ('*' = cell under the issue's accuracy target, overlap >= "
         << stol::kTargetOverlap << " d)\n";
   std::size_t name_width = 18;
   for (const auto& m : methods) name_width = std::max(name_width, m->name().size() + 2);
-  for (const app::StabilitySweep& sw : sweeps) {
+  for (const ref::StabilitySweep& sw : sweeps) {
     nlohmann::ordered_json js;
     js["unit"] = sw.unit;
     js["setup"] = sw.setup;
@@ -263,6 +269,9 @@ const bool registered = crush::app::register_command(
            ->capture_default_str();
        sub.add_option("--json", o->json_file, "write the map as JSON to this file (no table on stdout)");
        sub.add_option("--png", o->png_file, "draw the heat map to this PNG (scripts/plot_stability.py)");
+       sub.add_flag("--warm", o->warm,
+                    "query warm: every pair's cache (for methods that keep one) is filled one step of motion earlier "
+                    "(0.5 degrees, 0.1% of d); the pairs and the oracle are the same");
        sub.add_option("--methods", o->methods,
                       "comma-separated method names (default: common_plane and every reference adapter, not the "
                       "oracle)")

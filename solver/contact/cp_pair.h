@@ -34,6 +34,9 @@ inline int climb_support(const ConvexPolyhedron& p, const Vec3& d, int start) {
 
 // Vertex maximising d . x by a full scan (ties: the lowest index). For small vertex counts this beats
 // the climb: no data-dependent walk over the adjacency, a linear stream the compiler keeps in registers.
+// (Tried, with the same bits, and slower on the whole query, measured interleaved in one process: two SSE2
+// versions, two vertices per step, by 9-18% cold; two running maxima, faster per scan in isolation, by 26% on
+// deep cold queries.)
 inline int scan_support(const ConvexPolyhedron& p, const Vec3& d) {
   const Vec3* v = p.vertices().data();
   const int n = p.vertex_count();
