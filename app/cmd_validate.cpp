@@ -174,9 +174,31 @@ int run_validate(const ValidateOptions& o) {
     const std::vector<RunRecord> records(std::make_move_iterator(all_records.begin() + static_cast<std::ptrdiff_t>(first[k])),
                                          std::make_move_iterator(all_records.begin() + static_cast<std::ptrdiff_t>(first[k + 1])));
     const CaseResult res = c->evaluate(tier, records, published);
+    // How converged the contact solve was over the case's steps (the statistics above rest on it).
+    std::int64_t steps = 0, unconverged = 0, capped = 0, stalled = 0, failed = 0;
+    double sweeps = 0.0, newton = 0.0, max_residual = 0.0;
+    for (const RunRecord& r : records) {
+      steps += r.steps;
+      unconverged += r.unconverged_steps;
+      capped += r.capped_steps;
+      stalled += r.stalled_steps;
+      failed += r.failed_steps;
+      sweeps += r.mean_gs_iterations * static_cast<double>(r.steps);
+      newton += r.mean_newton_iterations * static_cast<double>(r.steps);
+      max_residual = std::max(max_residual, r.max_residual);
+    }
+    const double per_step = 1.0 / static_cast<double>(std::max<std::int64_t>(1, steps));
     runs[c->name()] = {{"realisations", res.realisations},
                        {"failed_realisations", res.failed_realisations},
-                       {"wall_time_s", res.wall_time_s}};
+                       {"wall_time_s", res.wall_time_s},
+                       {"solve", {{"steps", steps},
+                                  {"unconverged_steps", unconverged},
+                                  {"capped_steps", capped},
+                                  {"stalled_steps", stalled},
+                                  {"failed_steps", failed},
+                                  {"mean_gs_iterations", sweeps * per_step},
+                                  {"mean_newton_iterations", newton * per_step},
+                                  {"max_residual", max_residual}}}};
     for (const Statistic& s : res.statistics) {
       report["cases"][s.name] = statistic_json(s);
       all_pass = all_pass && s.pass;
@@ -222,7 +244,12 @@ int run_validate(const ValidateOptions& o) {
   md << "\nRealisations:\n\n";
   for (const auto& [name, r] : runs.items())
     md << "- " << name << ": " << r["realisations"] << " runs (" << r["failed_realisations"] << " failed), "
-       << std::setprecision(3) << r["wall_time_s"].get<double>() << " s\n";
+       << std::setprecision(3) << r["wall_time_s"].get<double>() << " s; contact solve: "
+       << r["solve"]["unconverged_steps"] << " of " << r["solve"]["steps"] << " steps not converged ("
+       << r["solve"]["capped_steps"] << " at the cap, " << r["solve"]["stalled_steps"] << " stalled, "
+       << r["solve"]["failed_steps"] << " failed), mean " << r["solve"]["mean_gs_iterations"].get<double>()
+       << " sweeps and " << r["solve"]["mean_newton_iterations"].get<double>()
+       << " Newton iterations a step, largest error " << r["solve"]["max_residual"].get<double>() << "\n";
   md << "\nTotal wall time: " << wall << " s.\n\n";
   const io::ReductionSection reductions = io::reduction_section(o.reductions, o.out);
   md << reductions.markdown;

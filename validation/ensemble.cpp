@@ -77,8 +77,14 @@ RunRecord run_realisation(const Scene& scene, const RecordOptions& options) {
   const StepCounters& k = loop.state().counters;
   rec.steps = k.steps;
   rec.unconverged_steps = k.unconverged_steps;
+  rec.capped_steps = k.capped_steps;
+  rec.stalled_steps = k.stalled_steps;
+  rec.failed_steps = k.failed_steps;
   rec.mean_gs_iterations =
       k.steps > 0 ? static_cast<double>(k.total_gs_iterations) / static_cast<double>(k.steps) : 0.0;
+  rec.mean_newton_iterations =
+      k.steps > 0 ? static_cast<double>(k.total_newton_iterations) / static_cast<double>(k.steps) : 0.0;
+  rec.max_residual = k.max_residual;
   rec.status = to_string(sim->status());
   rec.ok = sim->status() != RunStatus::kNonFiniteState;
   rec.first_break = sim->first_break();

@@ -41,8 +41,13 @@ struct RunRecord {
   std::vector<Snapshot> snapshots;
   double wall_time_s = 0.0;
   std::int64_t steps = 0;
-  std::int64_t unconverged_steps = 0;
+  std::int64_t unconverged_steps = 0;   // the solve's status was not converged (StepCounters)
+  std::int64_t capped_steps = 0;        // of those: stopped at the sweep or Newton cap
+  std::int64_t stalled_steps = 0;       // line search stalled
+  std::int64_t failed_steps = 0;        // factorisation / numerical failure, invalid input
   double mean_gs_iterations = 0.0;
+  double mean_newton_iterations = 0.0;
+  double max_residual = 0.0;            // largest fc3d_error of a step's returned impulses
   int breaks = 0;
   double fracture_area_m2 = 0.0;
   int final_grains = 0;

@@ -367,6 +367,10 @@ std::string encode_checkpoint(const Checkpoint& c) {
   w.put(k.total_gs_iterations);
   w.put(k.max_gs_iterations);
   w.put(k.unconverged_steps);
+  w.put(k.capped_steps);
+  w.put(k.stalled_steps);
+  w.put(k.failed_steps);
+  w.put(k.total_newton_iterations);
   w.put(k.max_residual);
   w.put(k.total_contacts);
   w.put(k.contact_failures);
@@ -451,6 +455,10 @@ CheckpointStatus decode_checkpoint(const std::string& bytes, Checkpoint& out, st
     k.total_gs_iterations = r.get<std::int64_t>("counters");
     k.max_gs_iterations = r.get<std::int64_t>("counters");
     k.unconverged_steps = r.get<std::int64_t>("counters");
+    k.capped_steps = r.get<std::int64_t>("counters");
+    k.stalled_steps = r.get<std::int64_t>("counters");
+    k.failed_steps = r.get<std::int64_t>("counters");
+    k.total_newton_iterations = r.get<std::int64_t>("counters");
     k.max_residual = r.get<double>("counters");
     k.total_contacts = r.get<std::int64_t>("counters");
     k.contact_failures = r.get<std::int64_t>("counters");

@@ -23,7 +23,7 @@ namespace crush::io {
 
 // 2: the warm-start memory; 3: the run loop's state (solver/scene/run_loop.h) replaces the runner's own
 // phase, row and snapshot bookkeeping (Simulation::State::phase is the run phase, never kDone).
-inline constexpr std::uint32_t kCheckpointVersion = 3;
+inline constexpr std::uint32_t kCheckpointVersion = 4;
 
 struct PvdEntry {
   std::int64_t frame = 0;  // the <n> of vtk/grains_<n>.vtp and vtk/forces_<n>.vtp

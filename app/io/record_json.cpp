@@ -407,7 +407,12 @@ json record_to_json(const RunRecord& r) {
           {"wall_time_s", exact_double_to_json(r.wall_time_s)},
           {"steps", r.steps},
           {"unconverged_steps", r.unconverged_steps},
+          {"capped_steps", r.capped_steps},
+          {"stalled_steps", r.stalled_steps},
+          {"failed_steps", r.failed_steps},
           {"mean_gs_iterations", exact_double_to_json(r.mean_gs_iterations)},
+          {"mean_newton_iterations", exact_double_to_json(r.mean_newton_iterations)},
+          {"max_residual", exact_double_to_json(r.max_residual)},
           {"breaks", r.breaks},
           {"fracture_area_m2", exact_double_to_json(r.fracture_area_m2)},
           {"final_grains", r.final_grains},
@@ -431,7 +436,12 @@ RecordJsonStatus record_from_json(const json& j, RunRecord& out, std::string& wh
       rd.get_double(j, "wall_time_s", p, out.wall_time_s) &&
       rd.get_int(j, "steps", p, kInt64Lo, kInt64Hi, out.steps) &&
       rd.get_int(j, "unconverged_steps", p, kInt64Lo, kInt64Hi, out.unconverged_steps) &&
-      rd.get_double(j, "mean_gs_iterations", p, out.mean_gs_iterations) && rd.get_int32(j, "breaks", p, out.breaks) &&
+      rd.get_int(j, "capped_steps", p, kInt64Lo, kInt64Hi, out.capped_steps) &&
+      rd.get_int(j, "stalled_steps", p, kInt64Lo, kInt64Hi, out.stalled_steps) &&
+      rd.get_int(j, "failed_steps", p, kInt64Lo, kInt64Hi, out.failed_steps) &&
+      rd.get_double(j, "mean_gs_iterations", p, out.mean_gs_iterations) &&
+      rd.get_double(j, "mean_newton_iterations", p, out.mean_newton_iterations) &&
+      rd.get_double(j, "max_residual", p, out.max_residual) && rd.get_int32(j, "breaks", p, out.breaks) &&
       rd.get_double(j, "fracture_area_m2", p, out.fracture_area_m2) &&
       rd.get_int32(j, "final_grains", p, out.final_grains) && rd.get_double(j, "final_u_z_m", p, out.final_u_z_m);
   if (!scalars) return rd.status();

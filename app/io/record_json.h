@@ -18,7 +18,8 @@
 //                                 "coordination", "x_m", "y_m", "z_m"},
 //                   "contacts": {"id_a", "id_b", "nx", "ny", "nz", "normal_force_N", "generation_a",
 //                                "generation_b", "px_m", "py_m", "pz_m"}}],
-//    "wall_time_s", "steps", "unconverged_steps", "mean_gs_iterations", "breaks", "fracture_area_m2",
+//    "wall_time_s", "steps", "unconverged_steps", "capped_steps", "stalled_steps", "failed_steps",
+//    "mean_gs_iterations", "mean_newton_iterations", "max_residual", "breaks", "fracture_area_m2",
 //    "final_grains", "final_u_z_m"}
 // Enums (mode, split_status) are their to_string names. Keys not listed are ignored on reading (the
 // ensemble file adds "index").

@@ -174,7 +174,12 @@ nlohmann::json make_summary(const Simulation& sim, const SummaryInfo& info) {
                  {"total_gs_iterations", k.total_gs_iterations},
                  {"mean_gs_iterations", static_cast<double>(k.total_gs_iterations) / steps},
                  {"max_gs_iterations", k.max_gs_iterations},
+                 {"total_newton_iterations", k.total_newton_iterations},
+                 {"mean_newton_iterations", static_cast<double>(k.total_newton_iterations) / steps},
                  {"unconverged_steps", k.unconverged_steps},
+                 {"capped_steps", k.capped_steps},
+                 {"stalled_steps", k.stalled_steps},
+                 {"failed_steps", k.failed_steps},
                  {"max_residual", jd(k.max_residual)},
                  {"mean_contacts", static_cast<double>(k.total_contacts) / steps},
                  {"narrow_phase_failures", k.contact_failures}};

@@ -54,7 +54,15 @@ void RunLoop::count(const SimulationStepInfo& info) {
     ++k.steps;
     k.total_gs_iterations += info.stats.iterations;
     k.max_gs_iterations = std::max<std::int64_t>(k.max_gs_iterations, info.stats.iterations);
-    k.unconverged_steps += info.stats.status == StepStatus::kNotConverged ? 1 : 0;
+    const FrictionSolveStatus s = info.stats.solver_status;
+    k.unconverged_steps += s != FrictionSolveStatus::kConverged ? 1 : 0;
+    k.capped_steps += s == FrictionSolveStatus::kMaxSweeps || s == FrictionSolveStatus::kMaxNewtonIterations ? 1 : 0;
+    k.stalled_steps += s == FrictionSolveStatus::kLineSearchStalled ? 1 : 0;
+    k.failed_steps += s == FrictionSolveStatus::kFactorisationFailed || s == FrictionSolveStatus::kNumericalFailure ||
+                              s == FrictionSolveStatus::kInvalidInput
+                          ? 1
+                          : 0;
+    k.total_newton_iterations += info.stats.newton_iterations;
     if (info.stats.residual > k.max_residual) k.max_residual = info.stats.residual;
     k.total_contacts += info.stats.contacts;
   }

@@ -50,11 +50,16 @@ struct StepCounters {
   std::int64_t steps = 0;                 // world steps taken
   std::int64_t total_gs_iterations = 0;
   std::int64_t max_gs_iterations = 0;
-  std::int64_t unconverged_steps = 0;     // StepStatus::kNotConverged
+  std::int64_t unconverged_steps = 0;     // StepStatus::kNotConverged or kSolverFailed (the solve's
+                                          // status was not converged; capped/stalled/failed say why)
   double max_residual = 0.0;
   std::int64_t total_contacts = 0;        // sum over steps of contact points in the problem
   std::int64_t contact_failures = 0;      // narrow-phase failures (pairs skipped), summed
   std::int64_t removed_grains = 0;        // by the generation cap
+  std::int64_t capped_steps = 0;          // the solve stopped at its cap (max_sweeps, max_newton_iterations)
+  std::int64_t stalled_steps = 0;         // prox Newton: line search stalled
+  std::int64_t failed_steps = 0;          // factorisation failed, numerical failure or invalid input
+  std::int64_t total_newton_iterations = 0;
 };
 
 // What the loop remembers between steps; `run` keeps it in its checkpoint.

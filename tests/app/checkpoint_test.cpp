@@ -76,7 +76,7 @@ Checkpoint sample() {
   c.runner.loop.height_done = {1, 0};
   c.runner.loop.load_done = {0};
   c.runner.vtk_frames = {{100, 0.1}, {200, 0.2}};
-  c.runner.loop.counters = {777, 5000, 40, 3, 1e-9, 9000, 2, 1};
+  c.runner.loop.counters = {777, 5000, 40, 3, 1e-9, 9000, 2, 1, 2, 1, 0, 321};
   c.runner.wall_time_s = 12.5;
   return c;
 }
@@ -122,6 +122,9 @@ TEST(Checkpoint, RoundTripIsBitExact) {
   EXPECT_EQ(b.runner.loop.last_row_step, 700);
   EXPECT_EQ(b.runner.vtk_frames.size(), 2u);
   EXPECT_EQ(b.runner.loop.counters.total_gs_iterations, 5000);
+  EXPECT_EQ(b.runner.loop.counters.capped_steps, 2);
+  EXPECT_EQ(b.runner.loop.counters.stalled_steps, 1);
+  EXPECT_EQ(b.runner.loop.counters.total_newton_iterations, 321);
   EXPECT_EQ(b.runner.wall_time_s, 12.5);
   EXPECT_EQ(b.runner.timeseries_rows, 42);
 }

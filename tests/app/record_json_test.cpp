@@ -178,6 +178,11 @@ void expect_same(const RunRecord& a, const RunRecord& b) {
   EXPECT_EQ(bits(a.wall_time_s), bits(b.wall_time_s));
   EXPECT_EQ(a.steps, b.steps);
   EXPECT_EQ(a.unconverged_steps, b.unconverged_steps);
+  EXPECT_EQ(a.capped_steps, b.capped_steps);
+  EXPECT_EQ(a.stalled_steps, b.stalled_steps);
+  EXPECT_EQ(a.failed_steps, b.failed_steps);
+  EXPECT_EQ(bits(a.mean_newton_iterations), bits(b.mean_newton_iterations));
+  EXPECT_EQ(bits(a.max_residual), bits(b.max_residual));
   EXPECT_EQ(bits(a.mean_gs_iterations), bits(b.mean_gs_iterations));
   EXPECT_EQ(a.breaks, b.breaks);
   EXPECT_EQ(bits(a.fracture_area_m2), bits(b.fracture_area_m2));
@@ -249,7 +254,12 @@ RunRecord synthetic_record(std::uint64_t seed) {
   r.wall_time_s = d();
   r.steps = 123456789012345;
   r.unconverged_steps = 7;
+  r.capped_steps = 5;
+  r.stalled_steps = 1;
+  r.failed_steps = 1;
   r.mean_gs_iterations = d();
+  r.mean_newton_iterations = d();
+  r.max_residual = d();
   r.breaks = 42;
   r.fracture_area_m2 = d();
   r.final_grains = 11;

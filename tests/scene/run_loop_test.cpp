@@ -205,5 +205,47 @@ TEST(RunLoop, Tags) {
   EXPECT_EQ(load_tag(7.5e3), "F7500N");
 }
 
+// The solve's statuses are counted per step: with a cap of one sweep (Gauss-Seidel) or one Newton
+// iteration (prox Newton) and a tolerance that one cannot reach, the pressed cubes' steps with contacts
+// stop at the cap (Gauss-Seidel: most of them; a Newton step solves the sticking cubes exactly, so prox
+// Newton reaches the cap only on some); every unconverged step has its reason (here only the cap), and
+// only prox Newton counts Newton iterations.
+TEST(RunLoop, CountsTheSolveStatusesOfItsSteps) {
+  for (const FrictionMethod method : {FrictionMethod::kGaussSeidel, FrictionMethod::kProxNewton}) {
+    Scene s = pressed_cubes();
+    s.solver.method = method;
+    s.solver.gs_tolerance = 1e-14;
+    s.solver.gs_max_iterations = 1;
+    s.solver.newton_warmup_sweeps = 0;
+    s.solver.newton_max_iterations = 1;
+    auto sim = test::build_or_fail(s);
+    ASSERT_TRUE(sim);
+    RunLoop loop(*sim, 1000);
+    Recorder rec;
+    ASSERT_TRUE(loop.run(rec));
+    const StepCounters& k = loop.state().counters;
+    EXPECT_GT(k.capped_steps, 0) << static_cast<int>(method);
+    if (method == FrictionMethod::kGaussSeidel) EXPECT_GT(k.capped_steps, k.steps / 2);
+    EXPECT_EQ(k.unconverged_steps, k.capped_steps + k.stalled_steps + k.failed_steps);
+    EXPECT_EQ(k.failed_steps, 0);
+    if (method == FrictionMethod::kGaussSeidel) {
+      EXPECT_EQ(k.total_newton_iterations, 0);
+      EXPECT_EQ(k.stalled_steps, 0);
+    } else {
+      EXPECT_GT(k.total_newton_iterations, 0);
+    }
+  }
+  // A reachable tolerance: no step is counted.
+  Scene reachable = pressed_cubes();
+  reachable.solver.gs_tolerance = 1e-6;
+  auto sim = test::build_or_fail(reachable);
+  ASSERT_TRUE(sim);
+  RunLoop loop(*sim, 1000);
+  Recorder rec;
+  ASSERT_TRUE(loop.run(rec));
+  EXPECT_EQ(loop.state().counters.unconverged_steps, 0);
+  EXPECT_EQ(loop.state().counters.capped_steps, 0);
+}
+
 }  // namespace
 }  // namespace crush
