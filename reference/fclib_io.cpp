@@ -409,10 +409,17 @@ FclibFile read_fclib(const std::string& path) {
     out.status = read_fclib_local(path, out.problem);
   } else {
     out.status = read_fclib_global(path, out.global);
-    if (out.status == FclibStatus::kOk) out.status = global_to_local(out.global, out.problem);
+    // A body form (6x6 mass blocks, contacts on at most two bodies: the world's export) gives W block by
+    // block (to_block_sparse), without the dense n x 3m and 3m x 3m products of global_to_local, which for
+    // a fragmented bed of ~2000 contacts took minutes and gigabytes.
     if (out.status == FclibStatus::kOk) {
-      FrictionContactProblem with_bodies = out.problem;
-      if (global_to_body_form(out.global, with_bodies)) out.problem.body_form = std::move(with_bodies.body_form);
+      out.problem = FrictionContactProblem{};
+      out.problem.contacts = static_cast<int>(out.global.H.cols() / 3);
+      if (out.global.H.cols() % 3 == 0 && global_to_body_form(out.global, out.problem)) {
+        out.problem.W_blocks = to_block_sparse(out.problem.body_form, out.problem.contacts);
+      } else {
+        out.status = global_to_local(out.global, out.problem);
+      }
     }
   }
   if (out.status == FclibStatus::kOk) {

@@ -16,6 +16,12 @@
 // The 5000-grain cases are named *_Large (one timed step, no settling: about half a minute to a minute of
 // CPU per step); leave them out with --benchmark_filter=-Large. GsCap/* varies gs_max_iterations on the
 // 50-fragment state to show what a step's cost is made of.
+//
+// Converged/* are the same states (same cut, same settling with the scene's Gauss-Seidel) whose timed steps
+// solve with solver.method = prox_newton to solver.gs_tolerance = 1e-6 (issue 13's target: converged to
+// 1e-6 at no more than 30 ms a step at 500 fragments). Counters as above, and newton (mean Newton
+// iterations per step) and max_residual (the largest fc3d_error of a timed step): unconverged = 0 and
+// max_residual <= 1e-6 say the figure is for converged steps.
 #include <benchmark/benchmark.h>
 
 #include <string>
@@ -35,7 +41,10 @@ struct Case {
   int settle_steps;  // untimed, after the state is built
   int steps;         // timed (fixed: the hash must not depend on the benchmark's iteration estimate)
   int gs_cap = -1;   // > 0: solver.gs_max_iterations instead of the scene's (GsCap family)
+  bool converged = false;  // Converged family: prox_newton to 1e-6 in the timed steps
 };
+
+constexpr double kConvergedTolerance = 1e-6;
 
 // Fewer steps for more grains, to keep each default run short.
 const std::vector<Case> kCases = {
@@ -58,10 +67,20 @@ void run_case(benchmark::State& state, const Case& c) {
     state.SkipWithError(bs.why.c_str());
     return;
   }
+  if (c.converged) {
+    // Only the timed steps change method: the state is the one the GS cases time.
+    WorldParams& p = bs.sim->mutable_world().mutable_params();
+    p.solver_method = FrictionMethod::kProxNewton;
+    p.gs_tolerance = kConvergedTolerance;
+  }
   StepTotals t;
   ThreadCpuTimer cpu;
   for (auto _ : state) t.add(bs.sim->step());
   cpu.stop();
+  if (c.converged && bs.sim->world().params().solver_method != FrictionMethod::kProxNewton) {
+    state.SkipWithError("a phase change during the timed steps reset the solver settings");
+    return;
+  }
   if (is_stopped(bs.sim->status())) {
     // A stop criterion would make the remaining steps no-ops: the figure would be wrong.
     state.SkipWithError((std::string("the run stopped during the timed steps: ") + to_string(bs.sim->status())).c_str());
@@ -76,6 +95,8 @@ void run_case(benchmark::State& state, const Case& c) {
   state.counters["gs_sweeps"] = n > 0 ? static_cast<double>(t.gs_sweeps) / n : 0.0;
   state.counters["gs_max"] = t.max_sweeps;
   state.counters["unconverged"] = static_cast<double>(t.unconverged);
+  state.counters["newton"] = n > 0 ? static_cast<double>(t.newton) / n : 0.0;
+  state.counters["max_residual"] = t.max_residual;
   state.counters["breaks"] = static_cast<double>(t.breaks);
   state.counters["gs_residual"] = t.last_residual;
   // CPU ns per contact point per sweep: with gs_sweeps at the cap, ms_per_step ~ cap x contacts x this.
@@ -91,6 +112,16 @@ const bool kRegistered = [] {
     std::string name = c.kind == SceneKind::kSingleGrain ? "SingleGrainCI" : "PackedBedCI";
     if (c.grains >= 5000) name += "_Large";
     name += "/grains:" + std::to_string(c.grains);  // Iterations() appends "/iterations:<steps>"
+    benchmark::RegisterBenchmark(name.c_str(), [c](benchmark::State& s) { run_case(s, c); })
+        ->Iterations(c.steps)
+        ->Unit(benchmark::kMillisecond);
+  }
+  for (const Case& g : kCases) {
+    if (g.grains >= 5000) continue;
+    Case c = g;
+    c.converged = true;
+    const std::string name = std::string("Converged/") + (c.kind == SceneKind::kSingleGrain ? "SingleGrainCI" : "PackedBedCI") +
+                             "/grains:" + std::to_string(c.grains);
     benchmark::RegisterBenchmark(name.c_str(), [c](benchmark::State& s) { run_case(s, c); })
         ->Iterations(c.steps)
         ->Unit(benchmark::kMillisecond);

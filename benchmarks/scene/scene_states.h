@@ -312,6 +312,8 @@ struct StepTotals {
   std::int64_t gs_sweeps = 0;
   int max_sweeps = 0;
   std::int64_t unconverged = 0;
+  std::int64_t newton = 0;      // Newton iterations (solver.method = prox_newton)
+  double max_residual = 0.0;    // largest fc3d_error of a timed step
   std::int64_t breaks = 0;
   std::int64_t contacts = 0;
   int last_contacts = 0;
@@ -323,6 +325,8 @@ struct StepTotals {
     gs_sweeps += info.stats.iterations;
     max_sweeps = std::max(max_sweeps, info.stats.iterations);
     unconverged += info.stats.status == StepStatus::kNotConverged ? 1 : 0;
+    newton += info.stats.newton_iterations;
+    max_residual = std::max(max_residual, info.stats.residual);
     breaks += info.breaks;
     contacts += info.stats.contacts;
     last_contacts = info.stats.contacts;
