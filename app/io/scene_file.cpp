@@ -13,6 +13,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <functional>
@@ -193,6 +194,25 @@ Vec3 read_vec3(const toml::node& n, Range r, const Source& src, const std::strin
 
 // ---------------------------------------------------------------- the key table
 
+// [breakage.params] entries: "breakage.params.<name>", each a finite number; which names and ranges are
+// allowed is the scene's rule's declaration, checked by validate_scene once the rule is known.
+constexpr const char* kRuleParamsPrefix = "breakage.params.";
+
+void read_rule_parameter(Scene& s, const std::string& name, const toml::node& n, const Source& src) {
+  const std::string key = kRuleParamsPrefix + name;
+  double v = 0.0;
+  if (!number_of(n, v)) fail_value(src, key, n, "expected a number");
+  if (!std::isfinite(v)) fail_value(src, key, n, "must be finite");
+  s.breakage.params[name] = v;
+}
+
+// A TOML key: bare when it can be, quoted otherwise.
+std::string toml_key(const std::string& name) {
+  const bool bare = !name.empty() && name.find_first_not_of("ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz"
+                                                             "0123456789_-") == std::string::npos;
+  return bare ? name : toml_string(name);
+}
+
 struct Key {
   std::string name;      // dotted
   std::string type;      // for the documentation: number, integer, boolean, string, [x, y, z], ...
@@ -201,6 +221,7 @@ struct Key {
   std::string meaning;   // one line
   bool is_string = false;
   std::function<void(Scene&, const toml::node&, const Source&)> read;
+  std::function<bool(const Scene&)> omit;  // set: the resolved TOML and JSON leave the key out when it says so
   std::function<std::string(const Scene&)> to_toml;
   std::function<nlohmann::json(const Scene&)> to_json;
 };
@@ -552,6 +573,31 @@ std::vector<Key> make_keys() {
   keys.push_back(bool_key("breakage.rigid_velocity_inheritance", CRUSH_ACC(breakage.rigid_velocity_inheritance),
                           "the parts of a split move with the parent's rigid motion; false: both keep its v and "
                           "omega (the paper)"));
+  {
+    Key k;
+    k.name = "breakage.params";
+    k.read = [](Scene& s, const toml::node& n, const Source& src) {
+      const auto* t = n.as_table();
+      if (!t) fail_value(src, "breakage.params", n, "expected a table of numbers (the rule's own parameters)");
+      for (auto&& [name, value] : *t) read_rule_parameter(s, std::string(name.str()), value, src);
+    };
+    k.to_toml = [](const Scene& s) {
+      std::string t = "{";
+      for (const auto& [name, value] : s.breakage.params)
+        t += std::string(t.size() > 1 ? ", " : "") + toml_key(name) + " = " + toml_double(value);
+      return t + "}";
+    };
+    k.to_json = [](const Scene& s) {
+      nlohmann::json j = nlohmann::json::object();
+      for (const auto& [name, value] : s.breakage.params) j[name] = json_double(value);
+      return j;
+    };
+    k.omit = [](const Scene& s) { return s.breakage.params.empty(); };
+    keys.push_back(described(k, "table of numbers", "the parameters the rule declares, each in its range (below)",
+                             "per parameter",
+                             "the rule's own parameters, e.g. [breakage.params] or --set breakage.params.NAME=VALUE; "
+                             "those not set take the rule's defaults"));
+  }
   // [stop]
   keys.push_back(number_key("stop.h_m", CRUSH_ACC(stop.h_m), Range::kFinite, "m",
                             "stop when the plate height falls to this (single grain); <= 0: off"));
@@ -768,6 +814,16 @@ void apply_override(Scene& scene, const std::string& assignment) {
   while (!key.empty() && key.back() == ' ') key.pop_back();
   while (!key.empty() && key.front() == ' ') key.erase(key.begin());
   if (key == "include") fail(src, "include is only allowed in a scene file");
+  if (key.rfind(kRuleParamsPrefix, 0) == 0 && key.size() > std::strlen(kRuleParamsPrefix)) {
+    toml::table doc;
+    try {
+      doc = toml::parse("v = " + value + "\n");
+    } catch (const toml::parse_error&) {
+      fail(src, "key '" + key + "' = " + value + ": expected a number");
+    }
+    read_rule_parameter(scene, key.substr(std::strlen(kRuleParamsPrefix)), *doc.get("v"), src);
+    return;
+  }
   const Key* k = find_key(key);
   if (!k) fail(src, unknown_key_message(key));
   // The value as a TOML literal; if it is not one (a bare word), it is a string.
@@ -799,6 +855,31 @@ void validate_scene(const Scene& s, const std::string& source) {
   if (s.loading.mode == LoadingMode::kNone && (s.stop.h_m > 0.0 || s.stop.force_N > 0.0))
     fail(src, std::string("key 'loading.mode' = \"none\": stop.") + (s.stop.h_m > 0.0 ? "h_m" : "force_N") +
                   " needs a top plate (loading.mode \"displacement\" or \"force\")");
+  // The rule's own parameters against its declaration (the rule is only known once every key is read).
+  const std::vector<RuleParameter>* declared = breakage_rule_parameters(s.breakage.rule);
+  for (const auto& [name, value] : s.breakage.params) {
+    const std::string key = kRuleParamsPrefix + name;
+    const std::string shown = "key '" + key + "' = " + toml_double(value);
+    const RuleParameter* p = nullptr;
+    std::string names;
+    for (const RuleParameter& d : declared ? *declared : std::vector<RuleParameter>{}) {
+      names += (names.empty() ? "" : ", ") + std::string(d.name);
+      if (name == d.name) p = &d;
+    }
+    if (!p)
+      fail(src, shown + ": rule \"" + s.breakage.rule + "\" declares no parameter '" + name + "' (its parameters: " +
+                    (names.empty() ? "none" : names) + ")");
+    const std::string why = check_rule_parameter(*p, value);
+    if (!why.empty()) fail(src, shown + ": " + why);
+  }
+  // Then the rule's condition across them (random_pf: pf_min below pf_max), defaults included.
+  const std::string why = check_rule_parameters_together(s.breakage.rule, s.breakage.params);
+  if (!why.empty()) {
+    std::string table;
+    for (const auto& [name, value] : s.breakage.params)
+      table += (table.empty() ? "" : ", ") + toml_key(name) + " = " + toml_double(value);
+    fail(src, "key 'breakage.params' = {" + table + "}: " + why + " (rule \"" + s.breakage.rule + "\")");
+  }
 }
 
 Scene resolve_scene(const std::string& path, const std::vector<std::string>& overrides, const std::uint64_t* seed) {
@@ -819,6 +900,7 @@ std::string scene_to_toml(const Scene& scene) {
       out += "\n[" + sec + "]\n";
       section = sec;
     }
+    if (k.omit && k.omit(scene)) continue;
     out += leaf_of(k.name) + " = " + k.to_toml(scene) + "\n";
   }
   return out;
@@ -827,6 +909,7 @@ std::string scene_to_toml(const Scene& scene) {
 nlohmann::json scene_to_json(const Scene& scene) {
   nlohmann::json j = nlohmann::json::object();
   for (const Key& k : all_keys()) {
+    if (k.omit && k.omit(scene)) continue;
     const auto dot = k.name.find('.');
     if (dot == std::string::npos) j[k.name] = k.to_json(scene);
     else j[k.name.substr(0, dot)][k.name.substr(dot + 1)] = k.to_json(scene);
@@ -867,6 +950,17 @@ std::string scene_keys_markdown() {
     }
     md += "| `" + k.key + "` | " + cell(k.type) + " | `" + cell(k.default_value) + "` | " + cell(k.accepted) + " | " +
           cell(k.unit) + " | " + cell(k.meaning) + " |\n";
+  }
+  // The rules' own parameters, from their declarations (solver/breakage/rule_<name>.cpp).
+  md += "\n## Rule parameters ([breakage.params])\n\nEach rule declares its own parameters in its own file; "
+        "[breakage.params] may set only those of the scene's breakage.rule.\n\n";
+  md += "| rule | parameter | default | accepted | unit | meaning |\n| --- | --- | --- | --- | --- | --- |\n";
+  for (const std::string& rule : breakage_rule_names()) {
+    const std::vector<RuleParameter>& declared = *breakage_rule_parameters(rule);
+    if (declared.empty()) md += "| `" + rule + "` | (none) | | | | |\n";
+    for (const RuleParameter& p : declared)
+      md += "| `" + rule + "` | `" + p.name + "` | `" + toml_double(p.default_value) + "` | " +
+            cell(rule_parameter_range(p)) + " | " + cell(p.unit) + " | " + cell(p.meaning) + " |\n";
   }
   return md;
 }

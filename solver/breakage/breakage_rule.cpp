@@ -12,7 +12,10 @@
 // function from this list makes every rule present in every program that can call make_breakage_rule.
 #include "solver/breakage/breakage_rule.h"
 
+#include <algorithm>
+#include <cmath>
 #include <cstddef>
+#include <cstdio>
 
 namespace crush {
 
@@ -72,12 +75,68 @@ GrainState make_grain_state(const ConvexPolyhedron& shape, int generation, doubl
 
 MadeRule make_breakage_rule(const std::string& name, const BreakageParams& params) {
   const RuleRegistration* r = find_rule(name);
+  MadeRule out;
   if (r == nullptr) {
-    MadeRule out;
     out.status = BreakageStatus::kUnknownRule;
     return out;
   }
-  return r->factory(params);
+  BreakageParams full = params;
+  for (const auto& [key, value] : params.own) {
+    const auto it = std::find_if(r->parameters.begin(), r->parameters.end(),
+                                 [&key](const RuleParameter& p) { return key == p.name; });
+    if (it == r->parameters.end()) {
+      out.status = BreakageStatus::kUnknownRuleParameter;
+      return out;
+    }
+    if (!check_rule_parameter(*it, value).empty()) {
+      out.status = BreakageStatus::kInvalidRuleParameter;
+      return out;
+    }
+  }
+  for (const RuleParameter& p : r->parameters) full.own.emplace(p.name, p.default_value);
+  if (r->check_parameters != nullptr && !r->check_parameters(full.own).empty()) {
+    out.status = BreakageStatus::kInvalidRuleParameter;
+    return out;
+  }
+  return r->factory(full);
+}
+
+std::string check_rule_parameters_together(const std::string& name, const std::map<std::string, double>& own) {
+  const RuleRegistration* r = find_rule(name);
+  if (r == nullptr || r->check_parameters == nullptr) return std::string();
+  std::map<std::string, double> full = own;
+  for (const RuleParameter& p : r->parameters) full.emplace(p.name, p.default_value);
+  return r->check_parameters(full);
+}
+
+const std::vector<RuleParameter>* breakage_rule_parameters(const std::string& name) {
+  const RuleRegistration* r = find_rule(name);
+  return r == nullptr ? nullptr : &r->parameters;
+}
+
+std::string rule_parameter_range(const RuleParameter& p) {
+  const bool lo = std::isfinite(p.min), hi = std::isfinite(p.max);
+  const auto num = [](double v) {
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%g", v);
+    return std::string(buf);
+  };
+  if (lo && hi)
+    return "in " + std::string(p.min_open ? "(" : "[") + num(p.min) + ", " + num(p.max) + (p.max_open ? ")" : "]");
+  if (lo) return std::string(p.min_open ? "> " : ">= ") + num(p.min);
+  if (hi) return std::string(p.max_open ? "< " : "<= ") + num(p.max);
+  return "finite";
+}
+
+std::string check_rule_parameter(const RuleParameter& p, double value) {
+  const bool ok = std::isfinite(value) && (p.min_open ? value > p.min : value >= p.min) &&
+                  (p.max_open ? value < p.max : value <= p.max);
+  return ok ? std::string() : "must be " + rule_parameter_range(p);
+}
+
+double rule_parameter(const BreakageParams& params, const char* name) {
+  const auto it = params.own.find(name);
+  return it == params.own.end() ? kUnset : it->second;
 }
 
 std::vector<std::string> breakage_rule_names() {

@@ -10,8 +10,17 @@
 //   never         no breakage.
 //
 // Adding a rule: write solver/breakage/rule_<name>.cpp defining `RuleRegistration register_<name>_rule()`
-// (its name, a one-line description and a factory) and add that function to the one list at the top of
-// breakage_rule.cpp. See the comment there for why the list is explicit.
+// (its name, a one-line description, a factory and the parameters it declares) and add that function to
+// the one list at the top of breakage_rule.cpp. See the comment there for why the list is explicit.
+//
+// A rule's own parameters: the strengths, Weibull parameters, beta and the diameter measure are shared by
+// the rules (BreakageParams, scene keys breakage.sigma_C ...). Anything else a rule needs it declares in its
+// RuleRegistration (name, unit, accepted range, default, meaning; and, where its parameters must agree,
+// one check_parameters across them); the scene sets it in the table [breakage.params], the scene reader
+// refuses a name the scene's rule does not declare, a value outside its range or parameters that fail the
+// rule's check (one line naming the key and the value), `crushbench keys` lists the declarations, and
+// make_breakage_rule hands the rule every declared parameter (the scene's value or the default) in
+// BreakageParams::own. A new parameter is one entry in the rule's own file.
 //
 // Lifecycle: call rule.init_grain(grain, rng) once when a grain comes into being (every initial grain and
 // every child of a split), then rule.decide(grain, stress, rng) each time its stress is evaluated.
@@ -19,6 +28,7 @@
 // all grains and threads; all randomness comes from the caller's Rng.
 #pragma once
 
+#include <map>
 #include <memory>
 #include <optional>
 #include <string>
@@ -39,13 +49,32 @@ namespace crush {
 // The grain's d in the measure the rule uses.
 double grain_diameter(const GrainMeasures& g, DiameterMeasure m);
 
-// A rule's parameters. No physical defaults here (kUnset, see solver/common/types.h): the scene holds them
-// and breakage_params(scene) (solver/scene/scene_mapping.h) fills this struct.
+// A rule's parameters. No physical defaults here (kUnset, see solver/common/types.h): the scene holds the
+// shared ones and breakage_params(scene) (solver/scene/scene_mapping.h) fills this struct.
 struct BreakageParams {
   StrengthParams strength;  // sigma_C, sigma_T, sigma_S, d0, weibull_m, P_f
   double beta = kUnset;     // split-plane exponent (paper: 1); >= 0
   DiameterMeasure diameter = DiameterMeasure::kCircumscribed;
+  // The rule's own declared parameters by name (the scene's [breakage.params]); make_breakage_rule adds
+  // the defaults of those not given before the factory sees them.
+  std::map<std::string, double> own;
 };
+
+// One parameter a rule declares for itself.
+struct RuleParameter {
+  const char* name;       // the key in [breakage.params]
+  const char* unit;       // SI unit, "-" for a pure number
+  double min, max;        // the accepted range (finite bounds; +-inf for none)
+  bool min_open, max_open;  // whether the bound itself is refused
+  double default_value;
+  const char* meaning;    // one line
+};
+// "" when `value` is in the declared range, else the reason ("must be in (0, 1]").
+std::string check_rule_parameter(const RuleParameter& p, double value);
+// The accepted range in words ("in (0, 1]", ">= 0", "finite").
+std::string rule_parameter_range(const RuleParameter& p);
+// The value of a declared parameter in params.own (make_breakage_rule has put every declared one there).
+double rule_parameter(const BreakageParams& params, const char* name);
 
 // What a rule needs to know about one grain. The measures are in the frame of the grain's polyhedron
 // (world or body); the stress passed to decide() must be in that same frame.
@@ -88,8 +117,9 @@ struct MadeRule {
 };
 
 // The rule of that name with those parameters; kUnknownRule for a name not in breakage_rule_names(),
-// or the first invalid parameter (validate(StrengthParams), kInvalidBeta). The parameters have no
-// defaults: BreakageParams{} is refused (kInvalidStrength) by every rule that reads them.
+// kUnknownRuleParameter / kInvalidRuleParameter for an own parameter the rule does not declare, outside
+// its range or failing the rule's check_parameters, or the rule's first invalid parameter (validate(StrengthParams), kInvalidBeta). The shared
+// parameters have no defaults: BreakageParams{} is refused (kInvalidStrength) by every rule that reads them.
 MadeRule make_breakage_rule(const std::string& name, const BreakageParams& params);
 
 // All registered names, in list order.
@@ -100,11 +130,24 @@ const char* breakage_rule_description(const std::string& name);
 
 // --- For rule files -------------------------------------------------------------------------------
 using BreakageRuleFactory = MadeRule (*)(const BreakageParams& params);
+// A condition across a rule's own parameters (every declared one present, each in its range): "" when
+// they hold together, else the reason ("pf_min must be below pf_max").
+using RuleParameterCheck = std::string (*)(const std::map<std::string, double>& own);
 
 struct RuleRegistration {
   const char* name;
   const char* description;
   BreakageRuleFactory factory;
+  std::vector<RuleParameter> parameters = {};  // the rule's own, in the order documented
+  RuleParameterCheck check_parameters = nullptr;  // none: each parameter's range is all there is
 };
+
+// The parameters a rule declares, or nullptr for an unknown name.
+const std::vector<RuleParameter>* breakage_rule_parameters(const std::string& name);
+
+// The rule's condition across its own parameters, on `own` with the declared defaults added: "" when it
+// holds (or the rule has none, or the name is unknown), else the reason. Each parameter is assumed
+// declared and in its range (check_rule_parameter).
+std::string check_rule_parameters_together(const std::string& name, const std::map<std::string, double>& own);
 
 }  // namespace crush

@@ -22,6 +22,8 @@ const char* to_string(BreakageStatus s) {
     case BreakageStatus::kInvalidGeneration: return "invalid_generation";
     case BreakageStatus::kUnknownRule: return "unknown_rule";
     case BreakageStatus::kStrengthNotSampled: return "strength_not_sampled";
+    case BreakageStatus::kUnknownRuleParameter: return "unknown_rule_parameter";
+    case BreakageStatus::kInvalidRuleParameter: return "invalid_rule_parameter";
   }
   return "unknown";
 }

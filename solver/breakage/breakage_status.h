@@ -30,6 +30,8 @@ enum class BreakageStatus : std::uint8_t {
   // Rules.
   kUnknownRule,                // make_breakage_rule: no rule of that name
   kStrengthNotSampled,         // random_pf: decide() on a grain whose P_f was never drawn (init_grain not called)
+  kUnknownRuleParameter,       // make_breakage_rule: a parameter the rule does not declare
+  kInvalidRuleParameter,       // make_breakage_rule: a rule parameter outside its declared range (or its rule's checks)
 };
 
 const char* to_string(BreakageStatus s);

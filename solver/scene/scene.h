@@ -14,6 +14,7 @@
 #pragma once
 
 #include <cstdint>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -115,6 +116,9 @@ struct BreakageSpec {
   double min_volume_m3 = 0.0;   // splits that would leave a part smaller are refused (named)
   int max_generation = -1;      // grains with more fractures are removed (packed bed: 10); < 0 none
   bool rigid_velocity_inheritance = false;  // false: both parts keep v and omega (the paper)
+  // [breakage.params]: the rule's own parameters by name; those not set take the defaults the rule
+  // declares in its own file (solver/breakage/rule_<name>.cpp), which also says their ranges.
+  std::map<std::string, double> params;
 };
 
 struct StopSpec {

@@ -75,6 +75,7 @@ BreakageParams breakage_params(const Scene& scene) {
   p.strength.pf = b.pf;
   p.beta = b.beta;
   p.diameter = b.diameter;
+  p.own = b.params;  // make_breakage_rule adds the rule's declared defaults
   return p;
 }
 

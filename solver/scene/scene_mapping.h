@@ -43,7 +43,7 @@ WallParams wall_params(const Scene& scene);
 // nothing written).
 TopPlateMode apply_loading(const Scene& scene, double load_start_time, WallParams& walls);
 
-// The breakage rule's parameters (breakage.sigma_C ... breakage.diameter).
+// The breakage rule's parameters (breakage.sigma_C ... breakage.diameter, and [breakage.params] as set).
 BreakageParams breakage_params(const Scene& scene);
 
 }  // namespace crush

@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <fstream>
 #include <limits>
+#include <map>
 
 #include "app/cli_test_util.h"
 
@@ -125,6 +126,7 @@ lever = "branch"
 min_volume_m3 = 1e-9
 max_generation = 10
 rigid_velocity_inheritance = true
+params = {pf_min = 0.1, pf_max = 0.9}
 [stop]
 h_m = 0.02
 force_N = 5e4
@@ -198,6 +200,7 @@ TEST(SceneFile, EveryKeyIsRead) {
   EXPECT_EQ(s.breakage.d0, 0.04);
   EXPECT_EQ(s.breakage.weibull_m, 5.0);
   EXPECT_EQ(s.breakage.pf, 0.3);
+  EXPECT_EQ(s.breakage.params, (std::map<std::string, double>{{"pf_min", 0.1}, {"pf_max", 0.9}}));
   EXPECT_EQ(s.breakage.beta, 2.0);
   EXPECT_EQ(s.breakage.diameter, DiameterMeasure::kCentroid);
   EXPECT_EQ(s.breakage.lever, StressLever::kBranch);
@@ -514,6 +517,17 @@ TEST(SceneFileCli, BadInputExitsTwoWithOneLineAndNoOutput) {
       {"[time]\ndt = 1e-4\n", "--set grain.vertex=3", "--set 'grain.vertex=3': unknown key 'grain.vertex'"},
       {"[time]\ndt = 1e-4\n", "--set time.dt=-1", "key 'time.dt' = -1: must be finite and > 0"},
       {"[time]\ndt = 1e-4\n", "--set breakage.rule=nope", "key 'breakage.rule' = \"nope\": unknown breakage rule"},
+      {"[breakage]\nparams = {pf_max = 0.9}\n", "",
+       "key 'breakage.params.pf_max' = 0.9: rule \"paper\" declares no parameter 'pf_max' (its parameters: none)"},
+      {"[breakage]\nrule = \"random_pf\"\n[breakage.params]\npf_max = 1.5\n", "",
+       "key 'breakage.params.pf_max' = 1.5: must be in (0, 1]"},
+      {"[breakage]\nrule = \"random_pf\"\n", "--set breakage.params.pf_mx=0.5",
+       "key 'breakage.params.pf_mx' = 0.5: rule \"random_pf\" declares no parameter 'pf_mx' (its parameters: pf_min, "
+       "pf_max)"},
+      {"[breakage]\nrule = \"random_pf\"\n", "--set breakage.params.pf_min=low",
+       "key 'breakage.params.pf_min' = low: expected a number"},
+      {"[breakage]\nrule = \"random_pf\"\n[breakage.params]\npf_min = 0.6\n", "--set breakage.params.pf_max=0.4",
+       "key 'breakage.params' = {pf_max = 0.4, pf_min = 0.6}: pf_min must be below pf_max (rule \"random_pf\")"},
   };
   int k = 0;
   for (const Case& c : cases) {
@@ -527,6 +541,37 @@ TEST(SceneFileCli, BadInputExitsTwoWithOneLineAndNoOutput) {
     EXPECT_NE(r.err.find(c.expect), std::string::npos) << "expected: " << c.expect << "\nstderr: " << r.err;
     EXPECT_FALSE(fs::exists(out)) << "output folder created on bad input: " << out;
   }
+}
+
+// [breakage.params]: a table in the file (or dotted --set keys) merges onto the included one; names and
+// ranges are those the scene's rule declares, checked once the rule is known (a later key may set it).
+TEST(SceneFile, RuleParametersAreCheckedAgainstTheRulesDeclaration) {
+  const std::string dir = temp_dir("rule_params");
+  write(dir, "base.toml", "[breakage]\nrule = \"random_pf\"\n[breakage.params]\npf_min = 0.2\n");
+  const std::string p = write(dir, "s.toml", "include = \"base.toml\"\n[breakage.params]\npf_max = 0.8\n");
+  Scene s = resolve_scene(p, {"breakage.params.pf_min=0.25"}, nullptr);
+  EXPECT_EQ(s.breakage.params, (std::map<std::string, double>{{"pf_min", 0.25}, {"pf_max", 0.8}}));
+  // Round trip through the resolved TOML (checkpoints, records), and omitted when empty.
+  Scene back;
+  apply_scene_toml(back, scene_to_toml(s), "resolved", "", false);
+  EXPECT_EQ(back.breakage.params, s.breakage.params);
+  EXPECT_EQ(scene_to_toml(Scene{}).find("params"), std::string::npos);
+  EXPECT_EQ(scene_to_json(s)["breakage"]["params"]["pf_max"], 0.8);
+  // The rule is set after its parameter: still checked against the final rule.
+  EXPECT_NO_THROW(resolve_scene(p, {"breakage.rule=paper", "breakage.rule=random_pf"}, nullptr));
+  try {
+    resolve_scene(p, {"breakage.rule=paper"}, nullptr);
+    FAIL() << "paper declares no parameter";
+  } catch (const SceneError& e) {
+    EXPECT_NE(std::string(e.what()).find("key 'breakage.params.pf_max' = 0.8: rule \"paper\" declares no parameter"),
+              std::string::npos)
+        << e.what();
+  }
+  // Not a table / not a number / not finite.
+  EXPECT_NE(error_of("[breakage]\nparams = 3\n").find("key 'breakage.params' = 3: expected a table"), std::string::npos);
+  EXPECT_NE(error_of("[breakage.params]\npf_min = \"x\"\n").find("key 'breakage.params.pf_min' = \"x\": expected a number"),
+            std::string::npos);
+  EXPECT_NE(error_of("[breakage.params]\npf_min = nan\n").find("must be finite"), std::string::npos);
 }
 
 TEST(SceneFile, EveryShippedSceneResolves) {

@@ -49,6 +49,7 @@ Scene distinct_scene() {
   s.breakage.pf = 0.35;
   s.breakage.beta = 0.8;
   s.breakage.diameter = DiameterMeasure::kCentroid;
+  s.breakage.params = {{"pf_max", 0.7}};
   return s;
 }
 
@@ -155,6 +156,7 @@ TEST(SceneMapping, BreakageParamsFromTheirKeys) {
   EXPECT_EQ(b.strength.pf, 0.35);
   EXPECT_EQ(b.beta, 0.8);
   EXPECT_EQ(b.diameter, DiameterMeasure::kCentroid);
+  EXPECT_EQ(b.own, (std::map<std::string, double>{{"pf_max", 0.7}}));  // the rule's defaults come with the rule
 }
 
 // The defaults live in the scene only: mapped, they are Table I in SI and every rule accepts them; the
