@@ -20,6 +20,7 @@
 #include <fstream>
 #include <iomanip>
 #include <iostream>
+#include <map>
 #include <memory>
 #include <sstream>
 #include <unistd.h>
@@ -55,7 +56,8 @@ struct ValidateOptions {
   std::string data_dir = CRUSHBENCH_DATA_DIR;
   std::string python = CRUSHBENCH_PYTHON_EXE;
   std::vector<std::string> only;
-  std::vector<std::string> set_single, set_bed;   // --set-single / --set-bed key=value on the tier's scenes
+  std::vector<std::string> set;                   // --set SCENE:key=value on the tier's scenes
+  std::vector<std::string> set_single, set_bed;   // --set-single / --set-bed key=value: single_grain: / packed_bed:
   bool no_plots = false;
   bool resume = false;
   std::string reductions = std::string(CRUSHBENCH_DATA_DIR) + "/../benchmarks/results/vm/reductions";
@@ -76,6 +78,41 @@ json statistic_json(const Statistic& s) {
           {"ci95", {num(s.ci95_lo), num(s.ci95_hi)}}, {"pass", s.pass}, {"note", s.note}};
 }
 
+// The file of base scene `name` for `tier`: <name>.toml (full), <name>_nightly.toml where it exists (nightly),
+// <name>_ci.toml otherwise.
+std::string tier_scene_file(const std::string& data_dir, const std::string& name, Tier tier) {
+  const std::string base = data_dir + "/scenes/" + name;
+  if (tier == Tier::kFull) return base + ".toml";
+  if (tier == Tier::kNightly && fs::exists(base + "_nightly.toml")) return base + "_nightly.toml";
+  return base + "_ci.toml";
+}
+
+// --set SCENE:key=value (and the --set-single / --set-bed shorthands) sorted by scene: one list per scene
+// the selected cases run, in command-line order within each. A scene no selected case runs, or a --set
+// without SCENE:, is a usage error naming it.
+std::map<std::string, std::vector<std::string>> scene_overrides(const ValidateOptions& o,
+                                                                const std::vector<std::string>& names) {
+  std::map<std::string, std::vector<std::string>> out;
+  for (const std::string& n : names) out[n];
+  std::string known;
+  for (const std::string& n : names) known += (known.empty() ? "" : ", ") + n;
+  const auto add = [&](const std::string& scene, const std::string& assignment, const std::string& flag) {
+    const auto it = out.find(scene);
+    if (it == out.end())
+      throw app::UsageError(flag + ": scene '" + scene + "' is not run by the selected cases (scenes: " + known + ")");
+    it->second.push_back(assignment);
+  };
+  for (const std::string& s : o.set) {
+    const auto colon = s.find(':'), eq = s.find('=');
+    if (colon == std::string::npos || colon == 0 || (eq != std::string::npos && eq < colon))
+      throw app::UsageError("--set '" + s + "': expected SCENE:key=value (scenes: " + known + ")");
+    add(s.substr(0, colon), s.substr(colon + 1), "--set '" + s + "'");
+  }
+  for (const std::string& s : o.set_single) add("single_grain", s, "--set-single '" + s + "'");
+  for (const std::string& s : o.set_bed) add("packed_bed", s, "--set-bed '" + s + "'");
+  return out;
+}
+
 int run_validate(const ValidateOptions& o) {
   Tier tier;
   if (!parse_tier(o.tier, tier)) throw app::UsageError("--tier '" + o.tier + "': must be ci, nightly or full");
@@ -87,15 +124,30 @@ int run_validate(const ValidateOptions& o) {
   } catch (const std::exception& e) {
     throw app::UsageError("published values '" + pub_path + "': " + e.what());
   }
-  // The scenes of each tier: full runs the paper's; nightly the CI single grain (more realisations) and a
-  // bed of twice the grains and cross-section; ci the reduced scenes (each file lists what it changes).
-  const bool full = tier == Tier::kFull;
-  const char* bed_file = full ? "/scenes/packed_bed.toml"
-                              : (tier == Tier::kNightly ? "/scenes/packed_bed_nightly.toml" : "/scenes/packed_bed_ci.toml");
+  // The selected cases and the base scenes they name, each read from its tier's file (tier_scene_file: the
+  // paper's for full; the reduced *_ci.toml, or a *_nightly.toml where one exists, each listing what it
+  // changes) with its --set NAME:key=value overrides.
+  std::vector<std::unique_ptr<ValidationCase>> cases;
+  std::vector<std::string> scene_names, every_scene;  // of the selected cases; of all cases
+  const auto add_names = [](std::vector<std::string>& to, const ValidationCase& c) {
+    for (const std::string& n : c.scenes())
+      if (std::find(to.begin(), to.end(), n) == to.end()) to.push_back(n);
+  };
+  for (auto& c : make_cases()) {
+    add_names(every_scene, *c);
+    if (!o.only.empty() && std::find(o.only.begin(), o.only.end(), c->name()) == o.only.end()) continue;
+    add_names(scene_names, *c);
+    cases.push_back(std::move(c));
+  }
+  const std::map<std::string, std::vector<std::string>> overrides = scene_overrides(o, scene_names);
+  // The report lists the overrides of every base scene a case names (empty for those not run), so that its
+  // form does not depend on --case.
+  std::map<std::string, std::vector<std::string>> reported;
+  for (const std::string& n : every_scene) reported[n] = overrides.count(n) ? overrides.at(n) : std::vector<std::string>{};
   TierScenes scenes;
   try {
-    scenes.single_grain = io::resolve_scene(o.data_dir + (full ? "/scenes/single_grain.toml" : "/scenes/single_grain_ci.toml"), o.set_single, nullptr);
-    scenes.packed_bed = io::resolve_scene(o.data_dir + bed_file, o.set_bed, nullptr);
+    for (const std::string& n : scene_names)
+      scenes[n] = io::resolve_scene(tier_scene_file(o.data_dir, n, tier), overrides.at(n), nullptr);
   } catch (const std::exception& e) {
     throw app::UsageError(e.what());
   }
@@ -123,9 +175,7 @@ int run_validate(const ValidateOptions& o) {
   std::vector<const ValidationCase*> selected;
   std::vector<std::size_t> first;  // index of each selected case's first realisation in `todo`
   std::vector<Scene> todo;
-  const auto cases = make_cases();
   for (const auto& c : cases) {
-    if (!o.only.empty() && std::find(o.only.begin(), o.only.end(), c->name()) == o.only.end()) continue;
     selected.push_back(c.get());
     first.push_back(todo.size());
     for (Scene& s : c->realisations(tier, scenes)) todo.push_back(std::move(s));
@@ -162,7 +212,7 @@ int run_validate(const ValidateOptions& o) {
   json report;
   report["tier"] = o.tier;
   report["version"] = CRUSHBENCH_VERSION;
-  report["overrides"] = {{"single_grain", o.set_single}, {"packed_bed", o.set_bed}};
+  report["overrides"] = reported;
   report["cases"] = json::object();
   if (ranks > 1) report["mpi_ranks"] = ranks;
   json figures = json::array();
@@ -253,11 +303,15 @@ const bool registered = crush::app::register_command(
        sub.add_option("--out", o->out, "output folder for report.json, report.md and figures")->required();
        sub.add_option("--data", o->data_dir, "the data/ folder (scenes, published values)");
        sub.add_option("--case", o->only, "run only these cases (repeatable)");
-       sub.add_option("--set-single", o->set_single,
-                      "override a key of the tier's single-grain scene (key=value, as run --set); for reduction sweeps")
+       sub.add_option("--set", o->set,
+                      "override a key of one of the tier's scenes: SCENE:key=value (SCENE as the cases name it, e.g. "
+                      "single_grain, packed_bed; value as run --set); for reduction sweeps")
            ->expected(1)
            ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
-       sub.add_option("--set-bed", o->set_bed, "override a key of the tier's packed-bed scene (key=value)")
+       sub.add_option("--set-single", o->set_single, "the same as --set single_grain:key=value")
+           ->expected(1)
+           ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
+       sub.add_option("--set-bed", o->set_bed, "the same as --set packed_bed:key=value")
            ->expected(1)
            ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
        sub.add_flag("--no-plots", o->no_plots, "skip the PNG figures");

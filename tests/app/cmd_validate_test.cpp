@@ -38,6 +38,30 @@ TEST(CmdValidate, BadOverrideValueNamesKeyAndValue) {
   EXPECT_FALSE(std::filesystem::exists(dir));
 }
 
+// --set SCENE:key=value names one of the scenes the selected cases run; anything else is refused by name.
+TEST(CmdValidate, SceneOverridesNameTheirScene) {
+  const struct {
+    std::string args;
+    std::string must_mention;
+  } cases[] = {
+      {"--set single_grain:grain.vertice=14", "unknown key 'grain.vertice'"},
+      {"--set packed_bed:time.dt=-1", "key 'time.dt' = -1"},
+      {"--set time.dt=1e-4", "--set 'time.dt=1e-4': expected SCENE:key=value (scenes: single_grain, packed_bed)"},
+      {"--set pile:time.dt=1e-4", "scene 'pile' is not run by the selected cases (scenes: single_grain, packed_bed)"},
+      {"--case packed_bed --set single_grain:time.dt=1e-4", "scene 'single_grain' is not run by the selected cases"},
+      {"--case packed_bed --set-single time.dt=1e-4", "--set-single 'time.dt=1e-4': scene 'single_grain' is not run"},
+  };
+  int k = 0;
+  for (const auto& c : cases) {
+    const std::string dir = fresh_dir("scene_set_" + std::to_string(k++));
+    const CliResult r = run_crushbench("validate --tier ci --out " + dir + " " + c.args);
+    EXPECT_EQ(r.exit_code, 2) << c.args << "\n" << r.err;
+    EXPECT_NE(r.err.find(c.must_mention), std::string::npos) << c.args << "\n" << r.err;
+    EXPECT_EQ(count_lines(r.err), 1) << r.err;
+    EXPECT_FALSE(std::filesystem::exists(dir)) << c.args;
+  }
+}
+
 TEST(CmdValidate, BadTierExitsTwo) {
   const std::string dir = fresh_dir("bad_tier");
   const CliResult r = run_crushbench("validate --tier weekly --out " + dir);
@@ -106,6 +130,14 @@ TEST(CmdValidate, ResumeWithOtherOverridesRunsEverythingAgain) {
   ASSERT_TRUE(first.exit_code == 0 || first.exit_code == 1) << first.err;
   const CliResult other = run_crushbench(cmd + " --resume --set-single time.dt=1e-4");
   EXPECT_NE(other.err.find("read back 0 of 50 realisations"), std::string::npos) << other.err;
+  // --set SCENE:key=value on a scene the case runs is the same override as its --set-single shorthand: the
+  // same scenes, so every realisation is read back; the report lists it under its scene (and every other
+  // base scene, empty).
+  const CliResult named = run_crushbench(cmd + " --resume --set single_grain:time.dt=1e-4");
+  ASSERT_TRUE(named.exit_code == 0 || named.exit_code == 1) << named.err;
+  EXPECT_NE(named.err.find("read back 50 of 50 realisations"), std::string::npos) << named.err;
+  const auto report = nlohmann::json::parse(read_text(dir + "/report.json"));
+  EXPECT_EQ(report["overrides"], nlohmann::json::parse(R"({"packed_bed": [], "single_grain": ["time.dt=1e-4"]})"));
 }
 
 }  // namespace

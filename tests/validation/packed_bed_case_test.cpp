@@ -238,9 +238,10 @@ TEST(PackedBedCase, RealisationsScaleTheSnapshotLoadsToTheScene) {
   const auto c = make_packed_bed_case();
   EXPECT_EQ(c->name(), "packed_bed");
   TierScenes scenes;
-  scenes.packed_bed.name = "packed_bed_ci";
-  scenes.packed_bed.stop.force_N = kFinalN;
-  scenes.packed_bed.output.snapshot_force_N = {5e3};
+  Scene& bed = scenes["packed_bed"];
+  bed.name = "packed_bed_ci";
+  bed.stop.force_N = kFinalN;
+  bed.output.snapshot_force_N = {5e3};
   const std::vector<Scene> ci = c->realisations(Tier::kCi, scenes);
   ASSERT_EQ(ci.size(), 2u);
   EXPECT_EQ(c->realisations(Tier::kNightly, scenes).size(), 5u);
@@ -364,7 +365,7 @@ TEST(PackedBedCase, TinyRealBedFeedsEveryStatistic) {
   base.solver.gs_tolerance = 1e-5;
   base.solver.gs_max_iterations = 300;
   TierScenes scenes;
-  scenes.packed_bed = base;
+  scenes["packed_bed"] = base;
   const auto c = make_packed_bed_case();
   std::vector<Scene> todo = c->realisations(Tier::kCi, scenes);
   ASSERT_EQ(todo.size(), 2u);

@@ -8,6 +8,7 @@
 #include <cmath>
 #include <functional>
 #include <map>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -174,7 +175,9 @@ TEST(SingleGrainCase, SameRecordsSameBits) {
 
 TEST(SingleGrainCase, RealisationsUseTheTierCountsAndDistinctSeeds) {
   const auto c = make_single_grain_case();
-  TierScenes scenes;
+  const TierScenes scenes = {{"single_grain", Scene{}}};
+  EXPECT_EQ(c->scenes(), (std::vector<std::string>{"single_grain"}));
+  EXPECT_THROW(c->realisations(Tier::kCi, TierScenes{}), std::out_of_range);  // a scene it names, not loaded
   const auto ci = c->realisations(Tier::kCi, scenes);
   const auto nightly = c->realisations(Tier::kNightly, scenes);
   EXPECT_EQ(ci.size(), 4u);

@@ -32,7 +32,7 @@ struct Law {
 std::vector<RunRecord> records_for(const ValidationCase& c, const Law& law, unsigned long seed = 5) {
   GslRng rng(seed);
   std::vector<RunRecord> out;
-  for (const Scene& s : c.realisations(Tier::kCi, TierScenes{})) {
+  for (const Scene& s : c.realisations(Tier::kCi, TierScenes{{"single_grain", Scene{}}})) {
     const double d_cm = 2.0 * s.grain.size_m * 100.0;
     RunRecord r;
     r.seed = s.seed;
@@ -56,7 +56,7 @@ std::map<std::string, Statistic> by_name(const CaseResult& res) {
 
 TEST(StrengthScalingCase, FiveSizesOverADecadeTenEach) {
   const auto c = make_strength_scaling_case();
-  const auto scenes = c->realisations(Tier::kCi, TierScenes{});
+  const auto scenes = c->realisations(Tier::kCi, TierScenes{{"single_grain", Scene{}}});
   ASSERT_EQ(scenes.size(), 50u);
   std::map<double, int> per_size;
   for (const Scene& s : scenes) {

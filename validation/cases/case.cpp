@@ -1,8 +1,15 @@
 #include "validation/cases/case.h"
 
 #include <cmath>
+#include <stdexcept>
 
 namespace crush::validation {
+
+const Scene& scene_named(const TierScenes& scenes, const std::string& name) {
+  const auto it = scenes.find(name);
+  if (it == scenes.end()) throw std::out_of_range("validation: scene '" + name + "' was not loaded");
+  return it->second;
+}
 
 const char* to_string(Tier t) {
   switch (t) {

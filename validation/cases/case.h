@@ -58,16 +58,21 @@ struct CaseResult {
   double wall_time_s = 0.0;
 };
 
-// The base scenes a tier reads (the command line loads them from data/scenes/).
-struct TierScenes {
-  Scene single_grain;
-  Scene packed_bed;
-};
+// The base scenes of a tier, by name ("single_grain", "packed_bed", ...). The command line loads each scene a
+// selected case names from data/scenes/: <name>_<tier>.toml (ci, nightly), the nightly tier falling back to
+// <name>_ci.toml, and <name>.toml for the full tier; `validate --set NAME:key=value` overrides its keys.
+// A new scene is its files plus the name in the cases that run it.
+using TierScenes = std::map<std::string, Scene>;
+
+// scenes.at(name), or a named one-line error (std::out_of_range) when the caller did not load it.
+const Scene& scene_named(const TierScenes& scenes, const std::string& name);
 
 class ValidationCase {
  public:
   virtual ~ValidationCase() = default;
   virtual std::string name() const = 0;
+  // The base scenes it runs (names of TierScenes).
+  virtual std::vector<std::string> scenes() const = 0;
   // The scenes to run, each one realisation (seeds set).
   virtual std::vector<Scene> realisations(Tier tier, const TierScenes& scenes) const = 0;
   // The statistics from the records (in the order of realisations()).

@@ -118,13 +118,15 @@ struct SlotSnap {
 class PackedBed final : public ValidationCase {
  public:
   std::string name() const override { return "packed_bed"; }
+  std::vector<std::string> scenes() const override { return {"packed_bed"}; }
 
   std::vector<Scene> realisations(Tier tier, const TierScenes& scenes) const override {
     std::vector<Scene> out;
     for (int i = 0; i < realisation_count(tier); ++i) {
-      Scene s = scenes.packed_bed;
+      const Scene& base = scene_named(scenes, "packed_bed");
+      Scene s = base;
       s.seed = kSeedBase + static_cast<std::uint64_t>(i);
-      s.name = scenes.packed_bed.name + "_" + std::to_string(i);
+      s.name = base.name + "_" + std::to_string(i);
       const double f_end = s.stop.force_N > 0.0 ? s.stop.force_N : kPaperFinalLoadKN * 1e3;
       s.output.snapshot_force_N.clear();
       for (double kn : kPaperLoadsKN) s.output.snapshot_force_N.push_back(kn / kPaperFinalLoadKN * f_end);

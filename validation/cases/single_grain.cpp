@@ -27,11 +27,12 @@ int realisation_count(Tier t) { return t == Tier::kCi ? 4 : (t == Tier::kNightly
 class SingleGrain final : public ValidationCase {
  public:
   std::string name() const override { return "single_grain"; }
+  std::vector<std::string> scenes() const override { return {"single_grain"}; }
 
   std::vector<Scene> realisations(Tier tier, const TierScenes& scenes) const override {
     std::vector<Scene> out;
     for (int i = 0; i < realisation_count(tier); ++i) {
-      Scene s = scenes.single_grain;
+      Scene s = scene_named(scenes, "single_grain");
       s.seed = 2000 + static_cast<std::uint64_t>(i);
       s.stop.first_break = false;
       out.push_back(s);

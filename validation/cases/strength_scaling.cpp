@@ -20,6 +20,7 @@ namespace {
 class StrengthScaling final : public ValidationCase {
  public:
   std::string name() const override { return "strength_scaling"; }
+  std::vector<std::string> scenes() const override { return {"single_grain"}; }
 
   static std::vector<double> radii() {
     // Five generating radii, geometric over a decade of diameter (1 to 10 cm).
@@ -32,7 +33,7 @@ class StrengthScaling final : public ValidationCase {
     int k = 0;
     for (double r : radii())
       for (int i = 0; i < per_size(tier); ++i) {
-        Scene s = scenes.single_grain;
+        Scene s = scene_named(scenes, "single_grain");
         s.name = "strength_r" + std::to_string(r);
         s.grain.half_axes = Vec3(1.0, 1.0, 1.0);  // sphere-generated (Fig. 3)
         s.grain.size_m = r;
