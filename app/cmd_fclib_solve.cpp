@@ -54,6 +54,7 @@ ProfileSolver our_solver(FrictionMethod method, int max_iterations, double relax
     o.method = method;
     o.tolerance = tolerance;
     o.max_sweeps = max_iterations;
+    o.max_newton_iterations = max_iterations;
     o.relaxation = relaxation;
     SolveAttempt a;
     Eigen::VectorXd u;

@@ -27,15 +27,34 @@ const char* to_string(ProfileOutcome o) {
 
 std::vector<ProfileSolver> profile_solvers(const ProfileSolverCaps& caps) {
   std::vector<ProfileSolver> out;
+  // Our methods; prox Newton once per inner solver of its body-form steps (the scene key
+  // solver.newton_inner): "crush_prox_newton" is the default (hybrid), "_ac" Alart-Curnier alone, "_al" the
+  // augmented Lagrangian alone (on a local-form problem all three run the same Alart-Curnier Newton).
+  struct Variant {
+    FrictionMethod method;
+    BodyInnerSolver inner;
+    const char* suffix;
+  };
+  std::vector<Variant> variants;
   for (FrictionMethod m : friction_methods()) {
+    variants.push_back({m, BodyInnerSolver::kHybrid, ""});
+    if (m == FrictionMethod::kProxNewton) {
+      variants.push_back({m, BodyInnerSolver::kAlartCurnier, "_ac"});
+      variants.push_back({m, BodyInnerSolver::kPrimalAugmentedLagrangian, "_al"});
+    }
+  }
+  for (const Variant& v : variants) {
     ProfileSolver s;
-    s.name = std::string("crush_") + to_string(m);
+    s.name = std::string("crush_") + to_string(v.method) + v.suffix;
     const int max_sweeps = caps.max_iterations;
-    s.solve = [m, max_sweeps](const FrictionContactProblem& p, double tolerance) {
+    s.solve = [v, max_sweeps](const FrictionContactProblem& p, double tolerance) {
       FrictionSolverOptions o;
-      o.method = m;
+      o.method = v.method;
+      o.body_inner = v.inner;
       o.tolerance = tolerance;
       o.max_sweeps = max_sweeps;
+      // The iteration cap of every solver (Siconos NSN_AC's Newton iterations too): the time limit decides.
+      o.max_newton_iterations = max_sweeps;
       SolveAttempt a;
       Eigen::VectorXd u;
       const auto t0 = std::chrono::steady_clock::now();

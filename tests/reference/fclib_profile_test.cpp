@@ -56,10 +56,11 @@ const ProfileSolver& by_name(const std::vector<ProfileSolver>& all, const std::s
 
 TEST(FclibProfile, SolverListHasEveryMethodAndTheThreePeers) {
   const auto all = profile_solvers();
-  ASSERT_EQ(all.size(), friction_methods().size() + 3);
-  for (std::size_t k = 0; k < friction_methods().size(); ++k) {
-    EXPECT_EQ(all[k].name, std::string("crush_") + to_string(friction_methods()[k]));
-  }
+  // Every method, and prox Newton once more per non-default inner solver.
+  ASSERT_EQ(all.size(), friction_methods().size() + 2 + 3);
+  const std::vector<std::string> ours = {"crush_gauss_seidel", "crush_prox_newton", "crush_prox_newton_ac",
+                                         "crush_prox_newton_al"};
+  for (std::size_t k = 0; k < ours.size(); ++k) EXPECT_EQ(all[k].name, ours[k]);
   EXPECT_EQ(all[all.size() - 3].name, "siconos_nsgs");
   EXPECT_EQ(all[all.size() - 2].name, "siconos_nsn_ac");
   EXPECT_EQ(all[all.size() - 1].name, "siconos_prox");
