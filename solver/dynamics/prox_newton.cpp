@@ -75,38 +75,46 @@ bool invert_c(const AlartCurnierValue& v, double alpha, Mat3& c_inv) {
   return ok && c_inv.allFinite();
 }
 
+// The block pattern of a 6n x 6n body system (bodies coupled by a contact share blocks), the offsets of
+// each contact's four blocks (b0b0, b1b0, b0b1, b1b1) and of each body's diagonal block. BodySystem (the
+// Alart-Curnier system with dr eliminated) and PrimalSystem (the augmented Lagrangian's Hessian) share it.
+void build_body_pattern(const detail::BodyOperator& op, BlockPattern& pattern,
+                        std::vector<std::array<int, 4>>& offsets, std::vector<int>& mass_offset) {
+  const int nb = op.bodies();
+  std::vector<std::vector<int>> rows(static_cast<std::size_t>(nb));
+  for (int k = 0; k < nb; ++k) rows[static_cast<std::size_t>(k)].push_back(k);
+  for (int c = 0; c < op.contacts(); ++c) {
+    const auto& l = op.link(c);
+    if (l.b1 >= 0) {
+      rows[static_cast<std::size_t>(l.b0)].push_back(l.b1);
+      rows[static_cast<std::size_t>(l.b1)].push_back(l.b0);
+    }
+  }
+  for (auto& r : rows) {
+    std::sort(r.begin(), r.end());
+    r.erase(std::unique(r.begin(), r.end()), r.end());
+  }
+  pattern.build(nb, 6, std::move(rows));
+  offsets.resize(static_cast<std::size_t>(op.contacts()));
+  for (int c = 0; c < op.contacts(); ++c) {
+    const auto& l = op.link(c);
+    auto& o = offsets[static_cast<std::size_t>(c)];
+    o[0] = pattern.offset(l.b0, l.b0);
+    if (l.b1 >= 0) {
+      o[1] = pattern.offset(l.b1, l.b0);
+      o[2] = pattern.offset(l.b0, l.b1);
+      o[3] = pattern.offset(l.b1, l.b1);
+    }
+  }
+  mass_offset.resize(static_cast<std::size_t>(nb));
+  for (int k = 0; k < nb; ++k) mass_offset[static_cast<std::size_t>(k)] = pattern.offset(k, k);
+}
+
 // ------------------------------------------------------------------ body form: a 6n x 6n system
 class BodySystem {
  public:
   explicit BodySystem(const detail::BodyOperator& op) : op_(op) {
-    const int nb = op.bodies();
-    std::vector<std::vector<int>> rows(static_cast<std::size_t>(nb));
-    for (int k = 0; k < nb; ++k) rows[static_cast<std::size_t>(k)].push_back(k);
-    for (int c = 0; c < op.contacts(); ++c) {
-      const auto& l = op.link(c);
-      if (l.b1 >= 0) {
-        rows[static_cast<std::size_t>(l.b0)].push_back(l.b1);
-        rows[static_cast<std::size_t>(l.b1)].push_back(l.b0);
-      }
-    }
-    for (auto& r : rows) {
-      std::sort(r.begin(), r.end());
-      r.erase(std::unique(r.begin(), r.end()), r.end());
-    }
-    pattern_.build(nb, 6, std::move(rows));
-    offsets_.resize(static_cast<std::size_t>(op.contacts()));
-    for (int c = 0; c < op.contacts(); ++c) {
-      const auto& l = op.link(c);
-      auto& o = offsets_[static_cast<std::size_t>(c)];
-      o[0] = pattern_.offset(l.b0, l.b0);
-      if (l.b1 >= 0) {
-        o[1] = pattern_.offset(l.b1, l.b0);
-        o[2] = pattern_.offset(l.b0, l.b1);
-        o[3] = pattern_.offset(l.b1, l.b1);
-      }
-    }
-    mass_offset_.resize(static_cast<std::size_t>(nb));
-    for (int k = 0; k < nb; ++k) mass_offset_[static_cast<std::size_t>(k)] = pattern_.offset(k, k);
+    build_body_pattern(op, pattern_, offsets_, mass_offset_);
     c_inv_.resize(static_cast<std::size_t>(op.contacts()));
     b_.resize(static_cast<std::size_t>(op.contacts()));
   }
@@ -453,34 +461,7 @@ PhaseEnd alart_curnier_phase(Solve<Op>& S, int stall_budget) {
 class PrimalSystem {
  public:
   explicit PrimalSystem(const detail::BodyOperator& op) : op_(op) {
-    const int nb = op.bodies();
-    std::vector<std::vector<int>> rows(static_cast<std::size_t>(nb));
-    for (int k = 0; k < nb; ++k) rows[static_cast<std::size_t>(k)].push_back(k);
-    for (int c = 0; c < op.contacts(); ++c) {
-      const auto& l = op.link(c);
-      if (l.b1 >= 0) {
-        rows[static_cast<std::size_t>(l.b0)].push_back(l.b1);
-        rows[static_cast<std::size_t>(l.b1)].push_back(l.b0);
-      }
-    }
-    for (auto& r : rows) {
-      std::sort(r.begin(), r.end());
-      r.erase(std::unique(r.begin(), r.end()), r.end());
-    }
-    pattern_.build(nb, 6, std::move(rows));
-    offsets_.resize(static_cast<std::size_t>(op.contacts()));
-    for (int c = 0; c < op.contacts(); ++c) {
-      const auto& l = op.link(c);
-      auto& o = offsets_[static_cast<std::size_t>(c)];
-      o[0] = pattern_.offset(l.b0, l.b0);
-      if (l.b1 >= 0) {
-        o[1] = pattern_.offset(l.b1, l.b0);
-        o[2] = pattern_.offset(l.b0, l.b1);
-        o[3] = pattern_.offset(l.b1, l.b1);
-      }
-    }
-    mass_offset_.resize(static_cast<std::size_t>(nb));
-    for (int k = 0; k < nb; ++k) mass_offset_[static_cast<std::size_t>(k)] = pattern_.offset(k, k);
+    build_body_pattern(op, pattern_, offsets_, mass_offset_);
   }
 
   // H = M + sum_c rho_c J_c^T D_c J_c, factorised.
