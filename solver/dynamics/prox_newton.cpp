@@ -9,7 +9,7 @@
 #include <Eigen/LU>
 #include <Eigen/SparseCholesky>
 #include <Eigen/SparseCore>
-#include <Eigen/SparseLU>
+#include <Eigen/KLUSupport>
 
 #include "solver/dynamics/alart_curnier.h"
 #include "solver/dynamics/delassus_operator.h"
@@ -19,7 +19,10 @@ namespace crush {
 namespace {
 
 using SparseMat = Eigen::SparseMatrix<double>;
-using SparseLUSolver = Eigen::SparseLU<SparseMat, Eigen::COLAMDOrdering<int>>;
+// SuiteSparse's KLU: on the CI bed's fragmented step (6130 contacts) 20 Newton iterations took 0.85 s
+// against 2.49 s with Eigen's SparseLU (COLAMD) and 1.41 s with UMFPACK; 1.3x faster than SparseLU on the
+// 170-335-contact packed-bed steps (data/fclib).
+using SparseLUSolver = Eigen::KLU<SparseMat>;
 
 // A compressed column-major matrix of b x b blocks on a fixed block pattern, whose values are written in
 // place: column block j holds the row blocks rows[j] (sorted), so entry (a, c) of block (i, j) lives at
