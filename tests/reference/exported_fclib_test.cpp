@@ -37,7 +37,9 @@ TEST(ExportedFclib, EveryFileReadsWithItsBodyForm) {
     ASSERT_EQ(f.status, FclibStatus::kOk) << to_string(f.status);
     ASSERT_GT(f.problem.contacts, 0);
     EXPECT_EQ(validate(f.problem), ProblemStatus::kOk);
-    if (f.form == FclibForm::kGlobal) EXPECT_FALSE(f.problem.body_form.empty());
+    if (f.form == FclibForm::kGlobal) {
+      EXPECT_FALSE(f.problem.body_form.empty());
+    }
   }
 }
 

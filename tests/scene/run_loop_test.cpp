@@ -225,7 +225,9 @@ TEST(RunLoop, CountsTheSolveStatusesOfItsSteps) {
     ASSERT_TRUE(loop.run(rec));
     const StepCounters& k = loop.state().counters;
     EXPECT_GT(k.capped_steps, 0) << static_cast<int>(method);
-    if (method == FrictionMethod::kGaussSeidel) EXPECT_GT(k.capped_steps, k.steps / 2);
+    if (method == FrictionMethod::kGaussSeidel) {
+      EXPECT_GT(k.capped_steps, k.steps / 2);
+    }
     EXPECT_EQ(k.unconverged_steps, k.capped_steps + k.stalled_steps + k.failed_steps);
     EXPECT_EQ(k.failed_steps, 0);
     if (method == FrictionMethod::kGaussSeidel) {
