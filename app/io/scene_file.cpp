@@ -689,7 +689,8 @@ std::vector<Key> make_keys() {
                           "test all pairs instead of the broad phase (a handful of grains)"));
   keys.push_back(bool_key("solver.warm_start", CRUSH_ACC(solver.warm_start),
                           "start from the last step's impulses and common planes of persistent contacts"));
-  keys.push_back(integer_key("solver.threads", CRUSH_ACC(solver.threads), 1, INT_MAX, "-",
+  // At most 1024: libgomp crashed in GOMP_parallel at 100000 (issue 16), and 1000 already ran 200x slower.
+  keys.push_back(integer_key("solver.threads", CRUSH_ACC(solver.threads), 1, 1024, "-",
                              "OpenMP threads of the contact detection (results identical)"));
   keys.push_back(number_key("solver.overlap_recovery", CRUSH_ACC(solver.overlap_recovery), Range::kUnitInterval, "-",
                             "fraction of an existing overlap removed per step; 0: held, not pushed out"));

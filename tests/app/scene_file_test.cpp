@@ -399,6 +399,8 @@ TEST(SceneFile, SetErrors) {
   EXPECT_NE(override_error("include=x.toml").find("only allowed in a scene file"), std::string::npos);
   EXPECT_NE(override_error("grain=3").find("unknown key 'grain'"), std::string::npos);
   EXPECT_NE(override_error("solver.threads=0").find("key 'solver.threads' = 0"), std::string::npos);
+  // Far more threads than any machine has is refused before OpenMP sees it (it crashed libgomp).
+  EXPECT_NE(override_error("solver.threads=100000").find("key 'solver.threads' = 100000"), std::string::npos);
   EXPECT_NE(override_error("breakage.rule=nope").find("rules: paper"), std::string::npos);
 }
 
