@@ -882,13 +882,17 @@ void validate_scene(const Scene& s, const std::string& source) {
     fail(src, std::string("key 'loading.mode' = \"none\": stop.") + (s.stop.h_m > 0.0 ? "h_m" : "force_N") +
                   " needs a top plate (loading.mode \"displacement\" or \"force\")");
   // The rule's own parameters against its declaration (the rule is only known once every key is read).
-  const std::vector<RuleParameter>* declared = breakage_rule_parameters(s.breakage.rule);
+  // (`declared` must name the rule's own list: a conditional `declared ? *declared : std::vector{}` would copy
+  // it into a temporary that dies with the loop, and `p` would point into freed memory.)
+  static const std::vector<RuleParameter> kNoParameters;
+  const std::vector<RuleParameter>* found = breakage_rule_parameters(s.breakage.rule);
+  const std::vector<RuleParameter>& declared = found ? *found : kNoParameters;
   for (const auto& [name, value] : s.breakage.params) {
     const std::string key = kRuleParamsPrefix + name;
     const std::string shown = "key '" + key + "' = " + toml_double(value);
     const RuleParameter* p = nullptr;
     std::string names;
-    for (const RuleParameter& d : declared ? *declared : std::vector<RuleParameter>{}) {
+    for (const RuleParameter& d : declared) {
       names += (names.empty() ? "" : ", ") + std::string(d.name);
       if (name == d.name) p = &d;
     }
