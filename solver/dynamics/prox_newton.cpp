@@ -113,6 +113,19 @@ void build_body_pattern(const detail::BodyOperator& op, BlockPattern& pattern,
   for (int k = 0; k < nb; ++k) mass_offset[static_cast<std::size_t>(k)] = pattern.offset(k, k);
 }
 
+// Adds J_c^T g J_c (g: the contact's 3x3 coupling) to the four body blocks of contact c.
+template <class Link>
+void add_contact_blocks(const Link& l, const std::array<int, 4>& o, const Mat3& g, BlockPattern& pattern) {
+  const Mat63 jg0 = l.J0.transpose() * g;
+  pattern.add(o[0], pattern.column_stride(l.b0), (jg0 * l.J0).eval());
+  if (l.b1 >= 0) {
+    const Mat63 jg1 = l.J1.transpose() * g;
+    pattern.add(o[1], pattern.column_stride(l.b0), (jg1 * l.J0).eval());
+    pattern.add(o[2], pattern.column_stride(l.b1), (jg0 * l.J1).eval());
+    pattern.add(o[3], pattern.column_stride(l.b1), (jg1 * l.J1).eval());
+  }
+}
+
 // ------------------------------------------------------------------ body form: a 6n x 6n system
 class BodySystem {
  public:
@@ -132,16 +145,7 @@ class BodySystem {
       b_[static_cast<std::size_t>(c)] = v.B;
       if (v.regime == AlartCurnierCase::kSeparated) continue;   // B = 0: no coupling
       const Mat3 g = ci * v.B;
-      const auto& l = op_.link(c);
-      const auto& o = offsets_[static_cast<std::size_t>(c)];
-      const Mat63 jg0 = l.J0.transpose() * g;
-      pattern_.add(o[0], pattern_.column_stride(l.b0), (jg0 * l.J0).eval());
-      if (l.b1 >= 0) {
-        const Mat63 jg1 = l.J1.transpose() * g;
-        pattern_.add(o[1], pattern_.column_stride(l.b0), (jg1 * l.J0).eval());
-        pattern_.add(o[2], pattern_.column_stride(l.b1), (jg0 * l.J1).eval());
-        pattern_.add(o[3], pattern_.column_stride(l.b1), (jg1 * l.J1).eval());
-      }
+      add_contact_blocks(op_.link(c), offsets_[static_cast<std::size_t>(c)], g, pattern_);
     }
     if (!analyzed_) {
       lu_.analyzePattern(pattern_.matrix());
@@ -476,16 +480,7 @@ class PrimalSystem {
       const Mat3& d = D[static_cast<std::size_t>(c)];
       if (d(0, 0) == 0.0 && d(1, 1) == 0.0 && d(2, 2) == 0.0) continue;   // polar cone: no coupling
       const Mat3 g = rho[static_cast<std::size_t>(c)] * d;
-      const auto& l = op_.link(c);
-      const auto& o = offsets_[static_cast<std::size_t>(c)];
-      const Mat63 jg0 = l.J0.transpose() * g;
-      pattern_.add(o[0], pattern_.column_stride(l.b0), (jg0 * l.J0).eval());
-      if (l.b1 >= 0) {
-        const Mat63 jg1 = l.J1.transpose() * g;
-        pattern_.add(o[1], pattern_.column_stride(l.b0), (jg1 * l.J0).eval());
-        pattern_.add(o[2], pattern_.column_stride(l.b1), (jg0 * l.J1).eval());
-        pattern_.add(o[3], pattern_.column_stride(l.b1), (jg1 * l.J1).eval());
-      }
+      add_contact_blocks(op_.link(c), offsets_[static_cast<std::size_t>(c)], g, pattern_);
     }
     if (!analyzed_) {
       ldlt_.analyzePattern(pattern_.matrix());
