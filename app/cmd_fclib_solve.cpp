@@ -47,25 +47,12 @@ struct FclibSolveOptions {
 };
 
 ProfileSolver our_solver(FrictionMethod method, int max_iterations, double relaxation) {
-  ProfileSolver s;
-  s.name = std::string("crush_") + to_string(method);
-  s.solve = [=](const FrictionContactProblem& p, double tolerance) {
-    FrictionSolverOptions o;
-    o.method = method;
-    o.tolerance = tolerance;
-    o.max_sweeps = max_iterations;
-    o.max_newton_iterations = max_iterations;
-    o.relaxation = relaxation;
-    SolveAttempt a;
-    Eigen::VectorXd u;
-    const auto t0 = std::chrono::steady_clock::now();
-    const FrictionSolverResult res = solve_friction_contact(p, o, a.r, u);
-    a.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    a.iterations = res.newton_iterations > 0 ? res.newton_iterations : res.sweeps;
-    a.solver_status = to_string(res.status);
-    return a;
-  };
-  return s;
+  FrictionSolverOptions o;
+  o.method = method;
+  o.max_sweeps = max_iterations;
+  o.max_newton_iterations = max_iterations;
+  o.relaxation = relaxation;
+  return crush_profile_solver(std::string("crush_") + to_string(method), o);
 }
 
 ProfileSolver siconos_solver(SiconosSolver which, SiconosStorage storage, int max_iterations, bool full_error) {

@@ -25,6 +25,24 @@ const char* to_string(ProfileOutcome o) {
   return "unknown";
 }
 
+ProfileSolver crush_profile_solver(const std::string& name, const FrictionSolverOptions& options) {
+  ProfileSolver s;
+  s.name = name;
+  s.solve = [options](const FrictionContactProblem& p, double tolerance) {
+    FrictionSolverOptions o = options;
+    o.tolerance = tolerance;
+    SolveAttempt a;
+    Eigen::VectorXd u;
+    const auto t0 = std::chrono::steady_clock::now();
+    const FrictionSolverResult res = solve_friction_contact(p, o, a.r, u);
+    a.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    a.iterations = res.newton_iterations > 0 ? res.newton_iterations : res.sweeps;
+    a.solver_status = to_string(res.status);
+    return a;
+  };
+  return s;
+}
+
 std::vector<ProfileSolver> profile_solvers(const ProfileSolverCaps& caps) {
   std::vector<ProfileSolver> out;
   // Our methods; prox Newton once per inner solver of its body-form steps (the scene key
@@ -44,27 +62,13 @@ std::vector<ProfileSolver> profile_solvers(const ProfileSolverCaps& caps) {
     }
   }
   for (const Variant& v : variants) {
-    ProfileSolver s;
-    s.name = std::string("crush_") + to_string(v.method) + v.suffix;
-    const int max_sweeps = caps.max_iterations;
-    s.solve = [v, max_sweeps](const FrictionContactProblem& p, double tolerance) {
-      FrictionSolverOptions o;
-      o.method = v.method;
-      o.body_inner = v.inner;
-      o.tolerance = tolerance;
-      o.max_sweeps = max_sweeps;
-      // The iteration cap of every solver (Siconos NSN_AC's Newton iterations too): the time limit decides.
-      o.max_newton_iterations = max_sweeps;
-      SolveAttempt a;
-      Eigen::VectorXd u;
-      const auto t0 = std::chrono::steady_clock::now();
-      const FrictionSolverResult res = solve_friction_contact(p, o, a.r, u);
-      a.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-      a.iterations = res.newton_iterations > 0 ? res.newton_iterations : res.sweeps;
-      a.solver_status = to_string(res.status);
-      return a;
-    };
-    out.push_back(std::move(s));
+    FrictionSolverOptions o;
+    o.method = v.method;
+    o.body_inner = v.inner;
+    o.max_sweeps = caps.max_iterations;
+    // The iteration cap of every solver (Siconos NSN_AC's Newton iterations too): the time limit decides.
+    o.max_newton_iterations = caps.max_iterations;
+    out.push_back(crush_profile_solver(std::string("crush_") + to_string(v.method) + v.suffix, o));
   }
   const std::pair<SiconosSolver, const char*> peers[] = {
       {SiconosSolver::kNsgs, "siconos_nsgs"}, {SiconosSolver::kNsnAc, "siconos_nsn_ac"}, {SiconosSolver::kProx, "siconos_prox"}};

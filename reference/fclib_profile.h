@@ -21,6 +21,7 @@
 
 #include "reference/child_process.h"
 #include "solver/dynamics/friction_contact.h"
+#include "solver/dynamics/friction_solver.h"
 
 namespace crush {
 
@@ -41,6 +42,10 @@ struct ProfileSolver {
 struct ProfileSolverCaps {
   int max_iterations = 100000;   // our Gauss-Seidel sweeps; Siconos NSGS, NSN_AC iterations, PROX steps
 };
+
+// One of our solvers: solve_friction_contact with `options` (its tolerance replaced by the one asked),
+// the solve timed alone; iterations are Newton iterations when there were any, else sweeps.
+ProfileSolver crush_profile_solver(const std::string& name, const FrictionSolverOptions& options);
 
 // Our methods (every entry of friction_methods(), named "crush_" + to_string(method), through
 // solve_friction_contact with the tolerance and the sweep cap, other options at their defaults), then
