@@ -24,6 +24,9 @@ const char* to_string(BreakageStatus s) {
     case BreakageStatus::kStrengthNotSampled: return "strength_not_sampled";
     case BreakageStatus::kUnknownRuleParameter: return "unknown_rule_parameter";
     case BreakageStatus::kInvalidRuleParameter: return "invalid_rule_parameter";
+    case BreakageStatus::kSliverFragment: return "sliver_fragment";
+    case BreakageStatus::kEmptyFragmentCell: return "empty_fragment_cell";
+    case BreakageStatus::kCellsDoNotTile: return "cells_do_not_tile";
   }
   return "unknown";
 }

@@ -32,7 +32,14 @@ enum class BreakageStatus : std::uint8_t {
   kStrengthNotSampled,         // random_pf: decide() on a grain whose P_f was never drawn (init_grain not called)
   kUnknownRuleParameter,       // make_breakage_rule: a parameter the rule does not declare
   kInvalidRuleParameter,       // make_breakage_rule: a rule parameter outside its declared range (or its rule's checks)
+  // Multi-fragment events (fragment_grain).
+  kSliverFragment,             // a fragment's volume <= tol::kSliverVolumeRel of the parent's: the event is refused
+  kEmptyFragmentCell,          // a cell of the decision holds no part of the grain: the event is refused
+  kCellsDoNotTile,             // the fragments' volumes do not add up to the parent's (cells overlap or leave gaps)
 };
+
+// The last enumerator (a new status goes before this line's target and becomes it).
+inline constexpr BreakageStatus kLastBreakageStatus = BreakageStatus::kCellsDoNotTile;
 
 const char* to_string(BreakageStatus s);
 

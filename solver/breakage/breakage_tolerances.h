@@ -21,4 +21,15 @@ inline constexpr double kUnitVectorSlack = 1e-9;
 // max |sigma_i| (eigen-solver rounding). Unit: ratio.
 inline constexpr double kPrincipalOrderSlackRel = 1e-12;
 
+// A fragment of a multi-fragment event whose volume is at most this fraction of its parent's is a sliver:
+// the event is refused (kSliverFragment). A plane through the centre of mass never leaves less than
+// (3/4)^3 = 27/64 of the volume on either side (Gruenbaum), so a binary split never meets it; wedges of a
+// multi-fragment rule can be thin. 1e-6: far above rounding, far below any fragment the statistics count.
+// Unit: ratio.
+inline constexpr double kSliverVolumeRel = 1e-6;
+
+// The fragments of one event must add up to the parent's volume within this fraction (cells that overlap
+// or leave gaps are a rule's error, kCellsDoNotTile); the clipping itself is exact to ~1e-15. Unit: ratio.
+inline constexpr double kCellTilingRel = 1e-9;
+
 }  // namespace crush::tol

@@ -101,11 +101,23 @@ void World::remove_body(int index) {
 }
 
 int World::replace_with_pair(int index, Body first, Body second) {
+  std::vector<Body> children;
+  children.reserve(2);
+  children.push_back(std::move(first));
+  children.push_back(std::move(second));
+  return replace_with(index, std::move(children))[1];
+}
+
+std::vector<int> World::replace_with(int index, std::vector<Body> children) {
   drop_contacts_of(index);
-  first.id = next_id_++;
-  bodies_[static_cast<std::size_t>(index)] = std::move(first);
+  std::vector<int> indices;
+  indices.reserve(children.size());
+  children[0].id = next_id_++;
+  bodies_[static_cast<std::size_t>(index)] = std::move(children[0]);
+  indices.push_back(index);
   broad_phase_.reset();
-  return add_body(std::move(second));
+  for (std::size_t k = 1; k < children.size(); ++k) indices.push_back(add_body(std::move(children[k])));
+  return indices;
 }
 
 double World::kinetic_energy() const {

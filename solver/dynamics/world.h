@@ -174,6 +174,10 @@ class World {
   // Replaces body i by `first` (keeping index i) and appends `second`; new ids for both. The old body's
   // contacts leave contacts() (the new ones are found at the next step's detection).
   int replace_with_pair(int index, Body first, Body second);
+  // Replaces body i by children[0] (keeping index i) and appends the others in order; new ids in that
+  // order (for two children the same as replace_with_pair). Returns the children's indices. `children`
+  // must not be empty.
+  std::vector<int> replace_with(int index, std::vector<Body> children);
 
   StepStats step();
 

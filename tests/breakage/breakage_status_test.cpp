@@ -10,7 +10,7 @@ namespace {
 
 TEST(BreakageStatus, EveryStatusHasADistinctName) {
   std::set<std::string> names;
-  const int last = static_cast<int>(BreakageStatus::kInvalidRuleParameter);
+  const int last = static_cast<int>(kLastBreakageStatus);
   for (int i = 0; i <= last; ++i) {
     const std::string n = to_string(static_cast<BreakageStatus>(i));
     EXPECT_NE(n, "unknown") << i;
