@@ -283,7 +283,13 @@ int Run::execute() {
               << sim_->world().step_count() << "; resume with: crushbench run --resume " << dir_ << "\n";
     return sig == SIGTERM ? kExitInterruptedTerm : kExitInterruptedInt;
   }
-  write_summary(to_string(sim_->status()), true);
+  // A runaway rule (breakage.max_fragments) is not a finished run: complete false, exit 1, and why.
+  const bool runaway = sim_->status() == RunStatus::kFragmentLimit;
+  write_summary(to_string(sim_->status()), !runaway);
+  if (runaway) {
+    std::cerr << "crushbench run: " << sim_->stop_detail() << "; the run stopped\n";
+    return 1;
+  }
   if (sim_->status() == RunStatus::kNonFiniteState) {
     std::cerr << "crushbench run: non-finite state (NaN/inf) at step " << sim_->world().step_count()
               << "; the run stopped\n";

@@ -570,6 +570,9 @@ std::vector<Key> make_keys() {
                             "a split that would leave a part smaller than this is refused (and named)"));
   keys.push_back(integer_key("breakage.max_generation", CRUSH_ACC(breakage.max_generation), INT_MIN, INT_MAX, "-",
                              "grains with more fractures than this are removed (packed bed: 10); < 0: no cap"));
+  keys.push_back(integer_key("breakage.max_fragments", CRUSH_ACC(breakage.max_fragments), 1, INT_MAX, "-",
+                             "runaway guard: a split that would make more grains than this stops the run "
+                             "(status fragment_limit, naming the rule and the grain; exit 1, complete false)"));
   keys.push_back(bool_key("breakage.rigid_velocity_inheritance", CRUSH_ACC(breakage.rigid_velocity_inheritance),
                           "the parts of a split move with the parent's rigid motion; false: both keep its v and "
                           "omega (the paper)"));

@@ -160,6 +160,7 @@ nlohmann::json make_summary(const Simulation& sim, const SummaryInfo& info) {
   nlohmann::json j;
   j["complete"] = info.complete;
   j["status"] = info.status;
+  if (!sim.stop_detail().empty()) j["stop_detail"] = sim.stop_detail();
   j["version"] = info.version;
   j["scene"] = info.scene;
   j["seed"] = sim.scene().seed;

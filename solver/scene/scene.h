@@ -116,6 +116,9 @@ struct BreakageSpec {
   StressLever lever = StressLever::kContact;              // l_c in the grain stress Eq. (2)
   double min_volume_m3 = 0.0;   // splits that would leave a part smaller are refused (named)
   int max_generation = -1;      // grains with more fractures are removed (packed bed: 10); < 0 none
+  // Runaway guard: a split that would make more grains than this stops the run (kFragmentLimit, naming
+  // the rule and the grain). The shipped scenes stay far below (the paper's bed: tens of thousands).
+  int max_fragments = 200000;
   bool rigid_velocity_inheritance = false;  // false: both parts keep v and omega (the paper)
   // [breakage.params]: the rule's own parameters by name; those not set take the defaults the rule
   // declares in its own file (solver/breakage/rule_<name>.cpp), which also says their ranges.

@@ -5,6 +5,7 @@
 #include <limits>
 #include <sstream>
 
+#include "solver/breakage/fragmentation.h"
 #include "solver/breakage/grain_split.h"
 #include "solver/breakage/grain_stress.h"
 #include "solver/geometry/random_grain.h"
@@ -34,6 +35,7 @@ const char* to_string(RunStatus s) {
     case RunStatus::kMaxSteps: return "max_steps";
     case RunStatus::kNonFiniteState: return "non_finite_state";
     case RunStatus::kNoGrains: return "no_grains";
+    case RunStatus::kFragmentLimit: return "fragment_limit";
   }
   return "unknown";
 }
@@ -244,22 +246,32 @@ void Simulation::apply_breakage(SimulationStepInfo& info) {
     // first_break_ is taken from breaks_.front() once the event is complete (split outcome included).
 
     const ConvexPolyhedron world_shape = parent.shape->transformed(parent.pose);
-    const Vec3 normal_world = r * d.plane_normal;
-    const GrainSplit split = split_grain(world_shape, parent.velocity, parent.angular_velocity, gs.generation,
-                                         normal_world, scene_.breakage.min_volume_m3,
-                                         scene_.breakage.rigid_velocity_inheritance ? VelocityInheritance::kRigidConsistent
-                                                                                    : VelocityInheritance::kParent,
-                                         scene_.grain.density);
+    const GrainFragments split = fragment_grain(
+        world_shape, parent.velocity, parent.angular_velocity, gs.generation, d, r, scene_.breakage.min_volume_m3,
+        scene_.breakage.rigid_velocity_inheritance ? VelocityInheritance::kRigidConsistent : VelocityInheritance::kParent,
+        scene_.grain.density);
     ev.split_status = split.split_status;
     if (split.status != BreakageStatus::kOk) {
       ++info.refused_splits;
       breaks_.push_back(ev);
       continue;
     }
-    Body kids[2];
+    // The runaway guard, checked at every split (a cascade cannot run past it inside one step).
+    const std::size_t after = world_.bodies().size() - 1 + split.children.size();
+    if (after > static_cast<std::size_t>(std::max(0, scene_.breakage.max_fragments))) {
+      status_ = RunStatus::kFragmentLimit;
+      std::ostringstream why;
+      why << "breakage.max_fragments = " << scene_.breakage.max_fragments << " reached: rule \"" << rule_->name()
+          << "\" splitting grain " << parent.id << " (generation " << gs.generation << ") into "
+          << split.children.size() << " at step " << world_.step_count() << " (" << world_.bodies().size()
+          << " grains)";
+      stop_detail_ = why.str();
+      break;
+    }
+    std::vector<Body> kids(split.children.size());
     bool ok = true;
-    for (int k = 0; k < 2; ++k) {
-      const ChildGrain& ch = split.children[static_cast<std::size_t>(k)];
+    for (std::size_t k = 0; k < kids.size(); ++k) {
+      const ChildGrain& ch = split.children[k];
       ok = ok && make_body(ch.shape, scene_.grain.density, kids[k]);
       kids[k].velocity = ch.velocity;
       kids[k].angular_velocity = ch.angular_velocity;
@@ -276,8 +288,7 @@ void Simulation::apply_breakage(SimulationStepInfo& info) {
     fracture_area_ += split.cut_area;
     breaks_.push_back(ev);
     grain_states_.erase(parent.id);
-    const int second = world_.replace_with_pair(i, kids[0], kids[1]);
-    for (int idx : {i, second}) {
+    for (int idx : world_.replace_with(i, std::move(kids))) {
       const Body& child = world_.bodies()[static_cast<std::size_t>(idx)];
       grain_state(child);
       if (exceeds_generation_limit(child.generation, scene_.breakage.max_generation)) to_remove.push_back(idx);

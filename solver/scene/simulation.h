@@ -30,6 +30,7 @@ enum class RunStatus : std::uint8_t {
   kMaxSteps,           // time.max_steps reached
   kNonFiniteState,     // NaN/inf in the state: the run stops, the last good checkpoint stays
   kNoGrains,           // every grain was removed
+  kFragmentLimit,      // a split would exceed breakage.max_fragments: a runaway rule (stop_detail() says which)
 };
 const char* to_string(RunStatus s);
 inline bool is_stopped(RunStatus s) { return s != RunStatus::kRunning; }
@@ -86,6 +87,9 @@ class Simulation {
   RunStatus status() const { return status_; }
   double fracture_area() const { return fracture_area_; }
   const std::vector<BreakEvent>& breaks() const { return breaks_; }
+  // Why the run stopped, in one line, when the status alone does not say it (kFragmentLimit: the rule, the
+  // grain and its generation, the step); empty otherwise.
+  const std::string& stop_detail() const { return stop_detail_; }
   const std::optional<BreakEvent>& first_break() const { return first_break_; }
   double load_start_time() const { return load_start_time_; }
   double plate_start_height() const { return plate_start_height_; }
@@ -155,6 +159,7 @@ class Simulation {
   std::int64_t loading_steps_ = 0;
   int settled_steps_ = 0;
   std::map<std::int64_t, GrainState> grain_states_;  // body frame measures, per body id
+  std::string stop_detail_;
 };
 
 // The shapes of a scene's grains (local frame, centred on the origin), drawn from `rng` (the scene's seed);
