@@ -1,8 +1,8 @@
 // The breakage rule registry.
 //
 // Registration pattern: each rule lives in one file rule_<name>.cpp and exposes one function
-// `RuleRegistration register_<name>_rule()` returning its name, description and factory. The list below
-// calls each of them: adding a rule is that one new file plus one line here.
+// `RuleRegistration register_<name>_rule()` returning its name, description, factory and parameters. The
+// list (rule_list.inc) calls each of them: adding a rule is that one new file plus one line there.
 //
 // Why an explicit list and not static self-registering objects in each rule file: solver_breakage is a
 // static library, and the linker only pulls an object file out of a static library when something
@@ -19,19 +19,17 @@
 
 namespace crush {
 
-RuleRegistration register_paper_rule();
-RuleRegistration register_stress_plane_rule();
-RuleRegistration register_random_pf_rule();
-RuleRegistration register_never_rule();
+#define CRUSH_RULE(name) RuleRegistration register_##name##_rule();
+#include "solver/breakage/rule_list.inc"
+#undef CRUSH_RULE
 
 namespace {
 
-// THE list of rules. Order is the order of breakage_rule_names().
+// THE list of rules (rule_list.inc, one line per rule). Order is the order of breakage_rule_names().
 constexpr RuleRegistration (*kRuleList[])() = {
-    &register_paper_rule,
-    &register_stress_plane_rule,
-    &register_random_pf_rule,
-    &register_never_rule,
+#define CRUSH_RULE(name) &register_##name##_rule,
+#include "solver/breakage/rule_list.inc"
+#undef CRUSH_RULE
 };
 
 const std::vector<RuleRegistration>& registry() {
@@ -143,6 +141,11 @@ std::vector<std::string> breakage_rule_names() {
   std::vector<std::string> names;
   for (const RuleRegistration& r : registry()) names.emplace_back(r.name);
   return names;
+}
+
+bool breakage_rule_can_break(const std::string& name) {
+  const RuleRegistration* r = find_rule(name);
+  return r == nullptr || r->can_break;
 }
 
 const char* breakage_rule_description(const std::string& name) {

@@ -9,9 +9,13 @@
 //                 critical stress then follows the Weibull distribution Eq. (3) exactly.
 //   never         no breakage.
 //
+//   multi_fragment as paper, but one event makes k wedge fragments (BreakDecision::cells).
+//
 // Adding a rule: write solver/breakage/rule_<name>.cpp defining `RuleRegistration register_<name>_rule()`
-// (its name, a one-line description, a factory and the parameters it declares) and add that function to
-// the one list at the top of breakage_rule.cpp. See the comment there for why the list is explicit.
+// (its name, a one-line description, a factory and the parameters it declares) and add the line
+// CRUSH_RULE(<name>) to solver/breakage/rule_list.inc (README, "Writing a breakage rule"; the template is
+// docs/rule_template.cpp). See breakage_rule.cpp for why the list is explicit. Every registered rule is
+// then checked by the rule contract (tests/breakage/rule_contract_test.cpp) without a test of its own.
 //
 // A rule's own parameters: the strengths, Weibull parameters, beta and the diameter measure are shared by
 // the rules (BreakageParams, scene keys breakage.sigma_C ...). Anything else a rule needs it declares in its
@@ -87,6 +91,15 @@ struct GrainState {
 // measure_grain(shape, density) plus the generation; pf_sample left empty.
 GrainState make_grain_state(const ConvexPolyhedron& shape, int generation, double density = 1.0);
 
+// One bound of a fragment cell: the points x with normal . (x - c) <= offset, c the parent's centre of mass,
+// `normal` (need not be unit; offset is measured along the unit normal) in the frame of the decision.
+struct CellBound {
+  Vec3 normal = Vec3::UnitZ();
+  double offset = 0.0;
+};
+// A fragment of a multi-fragment event: the parent clipped by each bound (a convex cell).
+using FragmentCell = std::vector<CellBound>;
+
 struct BreakDecision {
   BreakageStatus status = BreakageStatus::kOk;  // not kOk: breaks is false and the status says why
   bool breaks = false;
@@ -98,6 +111,10 @@ struct BreakDecision {
   double sigma_critical = 0.0;
   double ratio = 0.0;                           // sigma_eff / sigma_critical
   double lambda = 0.0;                          // a / c of the grain (when a plane was computed)
+  // Empty (every rule but multi-fragment ones): the event splits the grain in two along plane_normal
+  // (split_grain). Otherwise the event makes one fragment per cell; the cells must tile space (every
+  // point of the grain in exactly one cell), which fragment_grain checks by volume (fragmentation.h).
+  std::vector<FragmentCell> cells;
 };
 
 class BreakageRule {
@@ -140,7 +157,11 @@ struct RuleRegistration {
   BreakageRuleFactory factory;
   std::vector<RuleParameter> parameters = {};  // the rule's own, in the order documented
   RuleParameterCheck check_parameters = nullptr;  // none: each parameter's range is all there is
+  bool can_break = true;  // false only for a rule that never breaks (never): the contract then checks that
 };
+
+// False for a rule registered as never breaking (RuleRegistration::can_break); true otherwise.
+bool breakage_rule_can_break(const std::string& name);
 
 // The parameters a rule declares, or nullptr for an unknown name.
 const std::vector<RuleParameter>* breakage_rule_parameters(const std::string& name);

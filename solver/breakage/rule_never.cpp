@@ -23,6 +23,8 @@ MadeRule make_never_rule(const BreakageParams& /*params*/) {
 
 }  // namespace
 
-RuleRegistration register_never_rule() { return {"never", "no breakage", &make_never_rule}; }
+RuleRegistration register_never_rule() {
+  return {"never", "no breakage", &make_never_rule, {}, nullptr, /*can_break=*/false};
+}
 
 }  // namespace crush

@@ -12,6 +12,7 @@
 #include <map>
 
 #include "app/cli_test_util.h"
+#include "solver/breakage/breakage_rule.h"
 
 namespace crush::io {
 namespace {
@@ -125,6 +126,7 @@ diameter = "centroid"
 lever = "branch"
 min_volume_m3 = 1e-9
 max_generation = 10
+max_fragments = 5000
 rigid_velocity_inheritance = true
 params = {pf_min = 0.1, pf_max = 0.9}
 [stop]
@@ -212,6 +214,7 @@ TEST(SceneFile, EveryKeyIsRead) {
   EXPECT_EQ(s.breakage.lever, StressLever::kBranch);
   EXPECT_EQ(s.breakage.min_volume_m3, 1e-9);
   EXPECT_EQ(s.breakage.max_generation, 10);
+  EXPECT_EQ(s.breakage.max_fragments, 5000);
   EXPECT_TRUE(s.breakage.rigid_velocity_inheritance);
   EXPECT_EQ(s.stop.h_m, 0.02);
   EXPECT_EQ(s.stop.force_N, 5e4);
@@ -509,6 +512,13 @@ TEST(SceneFile, EditDistance) {
   EXPECT_EQ(edit_distance("kitten", "sitting"), 3);
 }
 
+// The registered rules as the reader lists them (from the registry: a new rule does not break this test).
+std::string rule_list() {
+  std::string list;
+  for (const std::string& r : breakage_rule_names()) list += (list.empty() ? "" : ", ") + r;
+  return list;
+}
+
 // Through the real binary: exit code 2, exactly one line on stderr naming key and value, and no output
 // folder created.
 TEST(SceneFileCli, BadInputExitsTwoWithOneLineAndNoOutput) {
@@ -524,7 +534,7 @@ TEST(SceneFileCli, BadInputExitsTwoWithOneLineAndNoOutput) {
       {"[grain]\nhalf_axes = [1.0, nan, 1.0]\n", "", "key 'grain.half_axes' = [1.0, nan, 1.0]: must be finite and > 0"},
       {"[grain]\nvertices = \"thirty\"\n", "", "key 'grain.vertices' = \"thirty\": expected an integer"},
       {"units = \"imperial\"\n", "", "key 'units' = \"imperial\": must be \"si\""},
-      {"[breakage]\nrule = \"foo\"\n", "", "unknown breakage rule (rules: paper, stress_plane, random_pf, never)"},
+      {"[breakage]\nrule = \"foo\"\n", "", "unknown breakage rule (rules: " + rule_list() + ")"},
       {"[grain]\nshape = \"sphere\"\n", "", "must be one of \"random_hull\", \"cube\", \"box\""},
       {"[time]\ndt = \n", "", "TOML syntax error at line 2"},
       {"", "", "scene file '" + dir + "/case.toml' not found"},
