@@ -3,6 +3,7 @@
 // whose body index ran past the end of bodies() (an out-of-bounds write in coordination_numbers, which
 // hung a nightly packed-bed realisation in a corrupted std::set) and a replaced grain's contacts were
 // counted for its fragment.
+#include <algorithm>
 #include <set>
 
 #include <gtest/gtest.h>
@@ -99,6 +100,44 @@ TEST(WorldBodyEdits, ReplaceWithPairDropsTheOldBodysContacts) {
   EXPECT_EQ(z[1], 0);
   EXPECT_EQ(z[3], 0);
   EXPECT_EQ(z[2], 0);
+}
+
+// Any number of children (a multi-fragment event): the first keeps the index, the others are appended in
+// order, ids in that order after every existing one; the old body's contacts go, as with a pair.
+TEST(WorldBodyEdits, ReplaceWithThreeChildren) {
+  auto sim = column();
+  ASSERT_TRUE(sim);
+  World& w = sim->mutable_world();
+  const std::int64_t id0 = w.bodies()[0].id, id2 = w.bodies()[2].id;
+  std::int64_t top = 0;
+  for (const Body& b : w.bodies()) top = std::max(top, b.id);
+  const Body c = w.bodies()[1];
+  const std::vector<int> idx = w.replace_with(1, {c, c, c});
+  ASSERT_EQ(idx, (std::vector<int>{1, 3, 4}));
+  ASSERT_EQ(w.bodies().size(), 5u);
+  EXPECT_EQ(w.bodies()[0].id, id0);
+  EXPECT_EQ(w.bodies()[2].id, id2);
+  EXPECT_EQ(w.bodies()[1].id, top + 1);
+  EXPECT_EQ(w.bodies()[3].id, top + 2);
+  EXPECT_EQ(w.bodies()[4].id, top + 3);
+  expect_consistent(w);
+  const auto p = pairs_of(w);
+  ASSERT_EQ(p.size(), 1u);
+  EXPECT_TRUE(p.count({kBottomPlate, id0}));
+}
+
+// replace_with of two children is replace_with_pair: same ids, same indices.
+TEST(WorldBodyEdits, ReplaceWithTwoIsReplaceWithPair) {
+  auto a = column(), b = column();
+  ASSERT_TRUE(a && b);
+  const Body x = a->world().bodies()[1], y = a->world().bodies()[2];
+  const int second = a->mutable_world().replace_with_pair(1, x, y);
+  const std::vector<int> idx = b->mutable_world().replace_with(1, {x, y});
+  EXPECT_EQ(idx, (std::vector<int>{1, second}));
+  ASSERT_EQ(a->world().bodies().size(), b->world().bodies().size());
+  for (std::size_t i = 0; i < a->world().bodies().size(); ++i)
+    EXPECT_EQ(a->world().bodies()[i].id, b->world().bodies()[i].id);
+  EXPECT_EQ(a->world().contacts().size(), b->world().contacts().size());
 }
 
 TEST(WorldBodyEdits, RemovingAnUncontactedBodyKeepsEveryContact) {
