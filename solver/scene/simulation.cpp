@@ -374,6 +374,10 @@ void Simulation::restore(const State& s, const World::State& ws, std::vector<Bod
   }
   // A run stopped by a step or time limit goes on when the scene's limits (an override on resume) allow it.
   if (status_ == RunStatus::kMaxSteps || status_ == RunStatus::kMaxTime) status_ = limit_status();
+  // A runaway stays stopped (the split it refused is not made up for); the detail is not in the checkpoint.
+  if (status_ == RunStatus::kFragmentLimit)
+    stop_detail_ = "breakage.max_fragments reached before the checkpoint this run resumed from (rule \"" +
+                   scene_.breakage.rule + "\")";
 }
 
 }  // namespace crush
