@@ -9,7 +9,9 @@
 #include <nlohmann/json.hpp>
 
 #include "app/cli_test_util.h"
+#include "app/io/scene_file.h"
 #include "solver/breakage/breakage_rule.h"
+#include "validation/ensemble.h"
 
 namespace {
 
@@ -64,7 +66,7 @@ TEST(CmdRules, RunawayStopsTheRunWithExitOneAndIncompleteSummary) {
   std::ofstream(scene) << kWeakGrain;
   const std::string out = (d / "out").string();
   const crush::test::CliResult r =
-      run_crushbench("run " + scene + " --out " + out + " --quiet --set breakage.max_fragments=2");
+      run_crushbench("run " + scene + " --out " + out + " --quiet --set breakage.max_fragments=2 --set output.checkpoint_every=1000");
   ASSERT_EQ(r.exit_code, 1) << r.err;
   EXPECT_NE(r.err.find("breakage.max_fragments = 2 reached: rule \"stress_plane\" splitting grain "), std::string::npos)
       << r.err;
@@ -73,6 +75,10 @@ TEST(CmdRules, RunawayStopsTheRunWithExitOneAndIncompleteSummary) {
   EXPECT_EQ(s["complete"], false);
   EXPECT_EQ(s["status"], "fragment_limit");
   EXPECT_NE(s["stop_detail"].get<std::string>().find("rule \"stress_plane\""), std::string::npos);
+  // Its checkpoint (written at the stop) resumes into the same stop: exit 1, and it says why.
+  const crush::test::CliResult again = run_crushbench("run --resume " + out + " --quiet");
+  EXPECT_EQ(again.exit_code, 1) << again.err;
+  EXPECT_NE(again.err.find("breakage.max_fragments reached before the checkpoint"), std::string::npos) << again.err;
   // The default limit is not reached by the same run.
   const crush::test::CliResult ok = run_crushbench("run " + scene + " --out " + out + "_default --quiet");
   EXPECT_EQ(ok.exit_code, 0) << ok.err;
@@ -81,6 +87,23 @@ TEST(CmdRules, RunawayStopsTheRunWithExitOneAndIncompleteSummary) {
   EXPECT_EQ(bad.exit_code, 2);
   EXPECT_NE(bad.err.find("breakage.max_fragments"), std::string::npos) << bad.err;
   EXPECT_FALSE(fs::exists(out + "_bad"));
+}
+
+// Through the validation runner (ensemble, validate): a runaway realisation is not ok, and says why.
+TEST(CmdRules, RunawayRealisationIsNotOk) {
+  const fs::path d = fs::path(CRUSHBENCH_BINARY_DIR) / "io_test_tmp" / "rules_runaway_record";
+  fs::create_directories(d);
+  const std::string scene_path = (d / "weak.toml").string();
+  std::ofstream(scene_path) << kWeakGrain;
+  const crush::Scene capped = crush::io::resolve_scene(scene_path, {"breakage.max_fragments=2"}, nullptr);
+  const crush::validation::RunRecord r = crush::validation::run_realisation(capped);
+  EXPECT_FALSE(r.ok);
+  EXPECT_EQ(r.status, "fragment_limit");
+  EXPECT_NE(r.error.find("rule \"stress_plane\""), std::string::npos) << r.error;
+  const crush::Scene free = crush::io::resolve_scene(scene_path, {}, nullptr);
+  const crush::validation::RunRecord f = crush::validation::run_realisation(free);
+  EXPECT_TRUE(f.ok) << f.status << " " << f.error;
+  EXPECT_GT(f.breaks, 1);
 }
 
 }  // namespace
