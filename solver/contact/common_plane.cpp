@@ -39,21 +39,6 @@ bool finite_pose(const Pose& p) {
   return p.rotation.coeffs().allFinite() && p.translation.allFinite() && p.rotation.squaredNorm() > 0.0;
 }
 
-// Two running maxima (even and odd vertices) instead of one: a shorter dependency chain, the same value (a
-// maximum does not depend on the order).
-double max_radius2(const ConvexPolyhedron& p) {
-  const Vec3* v = p.vertices().data();
-  const int n = p.vertex_count();
-  double r0 = 0.0, r1 = 0.0;
-  int i = 0;
-  for (; i + 1 < n; i += 2) {
-    r0 = std::max(r0, v[i].squaredNorm());
-    r1 = std::max(r1, v[i + 1].squaredNorm());
-  }
-  if (i < n) r0 = std::max(r0, v[i].squaredNorm());
-  return std::max(r0, r1);
-}
-
 // Stores the polytope EPA concluded on, with `closest` (the certified face) as face 0, its vertices as 0, 1, 2 in
 // the face's order and, as vertex 3, the polytope's vertex farthest below that face (the apex of the warm
 // certificate, cp::epa_warm_face). Faces keep their vertex order and their relative order; the other vertices
@@ -194,7 +179,7 @@ ContactResult common_plane_contact_with_stats(const ConvexPolyhedron& a, const P
   pair.b = &b;
   pair.r = ra.transpose() * rb;
   pair.t = ra.transpose() * (pose_b.translation - pose_a.translation);   // the one far-origin cancellation
-  pair.scale = std::sqrt(std::max(max_radius2(a), max_radius2(b)));
+  pair.scale = std::sqrt(std::max(a.origin_radius_squared(), b.origin_radius_squared()));
   pair.epa_stop = options.tolerance;
   pair.gjk_relative = options.gjk_tolerance;
   if (!(pair.scale > 0.0) || !std::isfinite(pair.scale)) {

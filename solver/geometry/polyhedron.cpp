@@ -36,6 +36,7 @@ GeometryStatus ConvexPolyhedron::from_faces(std::vector<Vec3> vertices, const st
 
   ConvexPolyhedron p;
   p.vertices_ = std::move(vertices);
+  p.origin_radius2_ = p.max_squared_norm();
   // Size scale for the relative tolerances: the bounding-box diagonal.
   Vec3 lo = p.vertices_[0], hi = p.vertices_[0];
   for (const Vec3& v : p.vertices_) {
@@ -158,6 +159,7 @@ ConvexPolyhedron ConvexPolyhedron::transformed(const Pose& pose) const {
   ConvexPolyhedron out = *this;
   const Mat3 r = pose.rotation.toRotationMatrix();
   for (Vec3& v : out.vertices_) v = r * v + pose.translation;
+  out.origin_radius2_ = out.max_squared_norm();
   for (std::size_t f = 0; f < out.face_normal_.size(); ++f) {
     out.face_normal_[f] = r * face_normal_[f];
     out.face_offset_[f] = face_offset_[f] + out.face_normal_[f].dot(pose.translation);
@@ -176,6 +178,21 @@ GeometryStatus ConvexPolyhedron::adopt_face_planes(const std::vector<Vec3>& norm
   face_normal_ = normals;
   face_offset_ = offsets;
   return GeometryStatus::kOk;
+}
+
+// Two running maxima (even and odd vertices): a shorter dependency chain, the same value (a maximum does not
+// depend on the order).
+double ConvexPolyhedron::max_squared_norm() const {
+  const Vec3* v = vertices_.data();
+  const int n = vertex_count();
+  double r0 = 0.0, r1 = 0.0;
+  int i = 0;
+  for (; i + 1 < n; i += 2) {
+    r0 = std::max(r0, v[i].squaredNorm());
+    r1 = std::max(r1, v[i + 1].squaredNorm());
+  }
+  if (i < n) r0 = std::max(r0, v[i].squaredNorm());
+  return std::max(r0, r1);
 }
 
 double ConvexPolyhedron::max_distance_from(const Vec3& c) const {

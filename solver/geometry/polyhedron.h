@@ -87,9 +87,15 @@ class ConvexPolyhedron {
 
   // Largest distance of a vertex from point c.
   double max_distance_from(const Vec3& c) const;
+  // The largest squared distance of a vertex from the origin of the shape's frame (its circumscribed radius
+  // about the origin, squared), kept from construction: the common plane's size scale, read on every query.
+  double origin_radius_squared() const { return origin_radius2_; }
 
  private:
+  double max_squared_norm() const;
+
   std::vector<Vec3> vertices_;
+  double origin_radius2_ = 0.0;   // max |v|^2 over vertices_ (set wherever vertices_ is)
   std::vector<int> face_start_{0};
   std::vector<int> face_index_;
   std::vector<Vec3> face_normal_;

@@ -1,5 +1,6 @@
 #include "solver/geometry/polyhedron.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include <gtest/gtest.h>
@@ -77,6 +78,23 @@ TEST(Polyhedron, TransformedMovesPlanes) {
   const auto m = c.transformed(pose);
   for (int f = 0; f < m.face_count(); ++f)
     for (int v : m.face(f)) EXPECT_NEAR(m.face_normal(f).dot(m.vertex(v)), m.face_offset(f), 1e-13);
+}
+
+TEST(Polyhedron, OriginRadiusKeptFromConstruction) {
+  // A box of half-extents (1, 2, 3): every corner is at sqrt(14) from the origin, exactly 14 squared.
+  const auto c = test::make_box(1, 2, 3);
+  EXPECT_EQ(c.origin_radius_squared(), 14.0);
+  // Moved: the largest |v|^2 of the moved vertices, the same bits as a scan of them.
+  Pose p;
+  p.rotation = Quat(Eigen::AngleAxisd(0.3, Vec3(1, 2, 3).normalized()));
+  p.translation = Vec3(5, -1, 2);
+  const ConvexPolyhedron m = c.transformed(p);
+  double scan = 0.0;
+  for (const Vec3& v : m.vertices()) scan = std::max(scan, v.squaredNorm());
+  EXPECT_EQ(m.origin_radius_squared(), scan);
+  EXPECT_GT(m.origin_radius_squared(), c.origin_radius_squared());
+  // Default-constructed (no vertices): zero.
+  EXPECT_EQ(ConvexPolyhedron().origin_radius_squared(), 0.0);
 }
 
 TEST(Polyhedron, StatusNames) {
