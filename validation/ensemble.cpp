@@ -86,7 +86,7 @@ RunRecord run_realisation(const Scene& scene, const RecordOptions& options) {
       k.steps > 0 ? static_cast<double>(k.total_newton_iterations) / static_cast<double>(k.steps) : 0.0;
   rec.max_residual = k.max_residual;
   rec.status = to_string(sim->status());
-  rec.ok = sim->status() != RunStatus::kNonFiniteState;
+  rec.ok = !is_failure(sim->status());
   rec.first_break = sim->first_break();
   rec.plate_start_height_m = sim->plate_start_height();
   for (const BreakEvent& e : sim->breaks()) rec.breaks += e.split_done;

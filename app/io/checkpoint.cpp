@@ -416,7 +416,7 @@ CheckpointStatus decode_checkpoint(const std::string& bytes, Checkpoint& out, st
     Reader r(bytes.data() + header, payload_end - header);
     c.scene_toml = r.get_string("scene");
     c.sim.phase = get_enum(r, Phase::kLoading, "sim.phase");  // the run phase: never kDone
-    c.sim.status = get_enum(r, RunStatus::kNoGrains, "sim.status");
+    c.sim.status = get_enum(r, RunStatus::kGrainOutside, "sim.status");
     c.sim.fracture_area = r.get<double>("sim.fracture_area");
     c.sim.load_start_time = r.get<double>("sim.load_start_time");
     c.sim.plate_start_height = r.get<double>("sim.plate_start_height");

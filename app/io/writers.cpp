@@ -160,6 +160,8 @@ nlohmann::json make_summary(const Simulation& sim, const SummaryInfo& info) {
   nlohmann::json j;
   j["complete"] = info.complete;
   j["status"] = info.status;
+  j["stop_reason"] = info.status;
+  if (!info.failure.empty()) j["failure"] = info.failure;
   j["version"] = info.version;
   j["scene"] = info.scene;
   j["seed"] = sim.scene().seed;

@@ -82,6 +82,9 @@ struct SummaryInfo {
   double wall_time_s = 0.0;
   std::string status;            // to_string(RunStatus), or "interrupted"
   bool complete = true;
+  // What ended the run: the status of a complete run (its stop criterion or limit), "interrupted", or a
+  // failure (non_finite_state, grain_outside_container) with `failure` its one-line reason.
+  std::string failure;
   StepCounters counters;
 };
 nlohmann::json make_summary(const Simulation& sim, const SummaryInfo& info);

@@ -8,6 +8,7 @@
 #include "solver/breakage/grain_split.h"
 #include "solver/breakage/grain_stress.h"
 #include "solver/geometry/random_grain.h"
+#include "solver/scene/containment.h"
 #include "solver/scene/grain_loads.h"
 #include "solver/scene/placement.h"
 #include "solver/scene/scene_mapping.h"
@@ -34,6 +35,7 @@ const char* to_string(RunStatus s) {
     case RunStatus::kMaxSteps: return "max_steps";
     case RunStatus::kNonFiniteState: return "non_finite_state";
     case RunStatus::kNoGrains: return "no_grains";
+    case RunStatus::kGrainOutside: return "grain_outside_container";
   }
   return "unknown";
 }
@@ -298,6 +300,7 @@ void Simulation::apply_breakage(SimulationStepInfo& info) {
 void Simulation::check_stop() {
   if (is_stopped(status_)) return;
   if (world_.bodies().empty()) status_ = RunStatus::kNoGrains;
+  else if (first_grain_outside(world_) >= 0) status_ = RunStatus::kGrainOutside;
   else if (phase_ == Phase::kLoading) {
     const StopSpec& s = scene_.stop;
     if (s.first_break && first_break_) status_ = RunStatus::kStopFirstBreak;

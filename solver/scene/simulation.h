@@ -30,9 +30,12 @@ enum class RunStatus : std::uint8_t {
   kMaxSteps,           // time.max_steps reached
   kNonFiniteState,     // NaN/inf in the state: the run stops, the last good checkpoint stays
   kNoGrains,           // every grain was removed
+  kGrainOutside,       // a grain left the container (containment.h): a failure, like kNonFiniteState
 };
 const char* to_string(RunStatus s);
 inline bool is_stopped(RunStatus s) { return s != RunStatus::kRunning; }
+// A stop that is a failure of the run (its results mean nothing), not one of its stop criteria or limits.
+inline bool is_failure(RunStatus s) { return s == RunStatus::kNonFiniteState || s == RunStatus::kGrainOutside; }
 
 
 struct BreakEvent {
