@@ -29,6 +29,7 @@
 #include "app/io/atomic_file.h"
 #include "app/io/ensemble_runner.h"
 #include "app/io/record_json.h"
+#include "app/io/run_checks.h"
 #include "app/io/scene_file.h"
 
 namespace {
@@ -100,6 +101,7 @@ int run_ensemble_command(const EnsembleCliOptions& o) {
   try {
     const std::uint64_t seed = static_cast<std::uint64_t>(o.seed);
     base = crush::io::resolve_scene(o.scene_path, o.overrides, o.seed >= 0 ? &seed : nullptr);
+    crush::io::check_scene_runnable(base, "scene " + o.scene_path);  // a stop that can trigger, dt, density
   } catch (const crush::io::SceneError& e) {
     throw UsageError(e.what());
   }

@@ -407,7 +407,7 @@ std::vector<Key> make_keys() {
                                                                           {"box", GrainShape::kBox}},
                           "random_hull: the hull of grain.vertices points area-uniform on an ellipsoid (the paper); "
                           "cube: edge 2 size_m; box: half-extents half_axes size_m (verification scenes)"));
-  keys.push_back(integer_key("grain.vertices", CRUSH_ACC(grain.vertices), 4, INT_MAX, "-",
+  keys.push_back(integer_key("grain.vertices", CRUSH_ACC(grain.vertices), 4, 100000, "-",
                              "points on the ellipsoid of a random_hull grain (a solid needs four; the paper gives "
                              "none, 30 is measured: README)"));
   keys.push_back(vec3_key("grain.half_axes", CRUSH_ACC(grain.half_axes), Range::kPositive, "size_m",
@@ -417,7 +417,7 @@ std::vector<Key> make_keys() {
   keys.push_back(number_key("grain.size_spread", CRUSH_ACC(grain.size_spread), Range::kHalfOpenUnit, "-",
                             "relative uniform spread of size_m per grain: size_m (1 +- spread); 0: all alike"));
   keys.push_back(number_key("grain.density", CRUSH_ACC(grain.density), Range::kPositive, "kg/m^3", "grain density"));
-  keys.push_back(integer_key("grain.count", CRUSH_ACC(grain.count), 1, INT_MAX, "-", "number of grains"));
+  keys.push_back(integer_key("grain.count", CRUSH_ACC(grain.count), 1, 1000000, "-", "number of grains"));
   keys.push_back(enum_key("grain.placement", CRUSH_ACC(grain.placement),
                           std::vector<std::pair<std::string, Placement>>{{"centre", Placement::kCentre},
                                                                          {"random", Placement::kRandom},
@@ -505,7 +505,7 @@ std::vector<Key> make_keys() {
   keys.push_back(number_key("time.max_time", CRUSH_ACC(time.max_time), Range::kPositiveOrInf, "s",
                             "simulated time after the deposition at which the run stops (a safety stop)"));
   keys.push_back(integer_key("time.max_steps", CRUSH_ACC(time.max_steps), kAnyInt, kMaxI64, "-",
-                             "steps (deposition included) after which the run stops; < 0: no limit"));
+                             "steps (deposition included) after which the run stops; < 0: no limit (the default is a safety limit)"));
   // [deposition]
   keys.push_back(bool_key("deposition.enabled", CRUSH_ACC(deposition.enabled),
                           "pour the grains under gravity until they settle, then load"));

@@ -86,7 +86,7 @@ struct TimeSpec {
   double dt = 5e-5;              // s (Table I)
   double theta = 1.0;            // Moreau-Jean theta in [0.5, 1] (see WorldParams::theta)
   double max_time = 1e9;         // s of simulated time (after deposition), a safety stop
-  std::int64_t max_steps = -1;   // < 0: no limit
+  std::int64_t max_steps = 20000000;  // < 0: no limit; the default is a safety limit (README, "Run limits")
 };
 
 struct DepositionSpec {
