@@ -48,6 +48,24 @@ ProblemFile read_problem_file(const std::string& path, const ChildLimits& dat_li
     }
   }
   if (has_hdf5_signature(path)) {
+    // libfclib and HDF5 trust the file's structure: a damaged file can crash them (SIGSEGV in H5Fclose
+    // under fclib_read_local) or end the process (libfclib prints its error and calls exit(1)). The same
+    // read runs first in a child process under `dat_limits`; only a file the child read to the end is read
+    // here.
+    const ChildOutcome probe = run_in_child(
+        [&path] {
+          const FclibFile f = read_fclib(path);
+          return std::string(to_string(f.status));
+        },
+        dat_limits);
+    if (probe.status != ChildStatus::kOk) {
+      out.status = "reader_failed";
+      std::string why = probe.reason();
+      for (char& c : why)
+        if (c == '\n' || c == '\r') c = ' ';
+      out.detail = "the FCLIB/HDF5 reader failed on this file (" + why + "): a damaged or non-FCLIB HDF5 file";
+      return out;
+    }
     const FclibFile f = read_fclib(path);
     out.format = f.form == FclibForm::kGlobal ? ProblemFormat::kFclibGlobal : ProblemFormat::kFclibLocal;
     out.status = to_string(f.status);
