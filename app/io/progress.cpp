@@ -49,6 +49,13 @@ std::string progress_text(const Simulation& sim, double elapsed_s) {
 
 void ProgressLine::update(const Simulation& sim, double elapsed_s) {
   if (!enabled_) return;
+  if (!terminal_) {
+    if (elapsed_s - (last_draw_s_ < 0.0 ? 0.0 : last_draw_s_) < kLogIntervalSeconds) return;
+    last_draw_s_ = elapsed_s;
+    std::fprintf(stderr, "crushbench run: %s\n", progress_text(sim, elapsed_s).c_str());
+    std::fflush(stderr);
+    return;
+  }
   if (last_draw_s_ >= 0.0 && elapsed_s - last_draw_s_ < 1.0 / kRedrawsPerSecond) return;
   last_draw_s_ = elapsed_s;
   std::string line = progress_text(sim, elapsed_s);

@@ -1,6 +1,7 @@
 // The progress line of `crushbench run`: simulated time, percent to the nearest stop criterion,
-// grains, contacts, elapsed and ETA, redrawn in place with \r at most kRedrawsPerSecond times a second,
-// on stderr only when stderr is a terminal (never in logs or pipes).
+// grains, contacts, elapsed and ETA, redrawn in place with \r at most kRedrawsPerSecond times a second
+// when stderr is a terminal; in logs and pipes one full line every kLogIntervalSeconds (so a slow run and a
+// hung one can be told apart; a run shorter than that prints none).
 #pragma once
 
 #include <string>
@@ -11,6 +12,8 @@ namespace crush::io {
 
 // Redraw rate limit. Unit: redraws per second.
 inline constexpr double kRedrawsPerSecond = 4.0;
+// Interval between progress lines when stderr is not a terminal. Unit: s.
+inline constexpr double kLogIntervalSeconds = 60.0;
 
 // Fraction in [0, 1] of the way to the closest stop criterion (plate height, load, step or time limit),
 // or a negative value when no criterion gives one (e.g. deposition without a step limit).
@@ -21,14 +24,15 @@ std::string progress_text(const Simulation& sim, double elapsed_s);
 
 class ProgressLine {
  public:
-  // enabled: draw at all (the caller passes !quiet && isatty(stderr)).
-  explicit ProgressLine(bool enabled) : enabled_(enabled) {}
+  // enabled: draw at all (the caller passes !quiet); terminal: redraw in place (isatty(stderr)), else log lines.
+  explicit ProgressLine(bool enabled, bool terminal = true) : enabled_(enabled), terminal_(terminal) {}
   void update(const Simulation& sim, double elapsed_s);
   // Ends the line (a newline) if anything was drawn.
   void finish();
 
  private:
   bool enabled_;
+  bool terminal_;
   bool drawn_ = false;
   double last_draw_s_ = -1.0;
   std::size_t last_width_ = 0;

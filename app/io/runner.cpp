@@ -3,6 +3,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cstdio>
 #include <csignal>
@@ -10,12 +11,15 @@
 #include <filesystem>
 #include <iostream>
 #include <memory>
+#include <thread>
 
 #include "app/io/checkpoint.h"
 #include "app/io/progress.h"
+#include "app/io/run_checks.h"
 #include "app/io/scene_file.h"
 #include "app/io/vtk_writer.h"
 #include "app/io/writers.h"
+#include "solver/scene/containment.h"
 #include "solver/scene/run_loop.h"
 
 namespace crush::io {
@@ -26,6 +30,60 @@ namespace fs = std::filesystem;
 volatile std::sig_atomic_t g_signal = 0;
 
 extern "C" void on_signal(int sig) { g_signal = sig; }
+
+// Where the run is, for the watchdog below: building (nothing of this run on disk yet that a stop must
+// keep), stepping (the loop checks the flag between steps), or writing the last checkpoint and summary.
+enum class Stage : int { kPreparing = 0, kStepping = 1, kFinishing = 2 };
+std::atomic<int> g_stage{0};
+
+// A signal is acted on between steps; the build and a single step can take minutes. A thread watches
+// the flag: a signal during the input checks and the build ends the process at once (exit 128 + signal:
+// no output of this run is complete yet, the folder's earlier files are as they were); one during a step
+// that has not ended kStepGraceSeconds later ends it then, leaving the last checkpoint (written
+// atomically) to resume from and no summary.json. While the final files are written it waits (a second
+// signal still ends the process at once: SA_RESETHAND).
+constexpr double kStepGraceSeconds = 5.0;
+
+class SignalWatchdog {
+ public:
+  SignalWatchdog() : thread_([this] { watch(); }) {}
+  ~SignalWatchdog() {
+    done_ = true;
+    thread_.join();
+  }
+  SignalWatchdog(const SignalWatchdog&) = delete;
+  SignalWatchdog& operator=(const SignalWatchdog&) = delete;
+
+ private:
+  void watch() {
+    using clock = std::chrono::steady_clock;
+    clock::time_point seen{};
+    bool pending = false;
+    while (!done_) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+      const int sig = g_signal;
+      if (sig == 0) continue;
+      const int stage = g_stage.load();
+      if (stage == static_cast<int>(Stage::kFinishing)) continue;
+      if (!pending) {
+        pending = true;
+        seen = clock::now();
+      }
+      const bool late = std::chrono::duration<double>(clock::now() - seen).count() >= kStepGraceSeconds;
+      if (stage == static_cast<int>(Stage::kPreparing) || late) {
+        const char* msg = stage == static_cast<int>(Stage::kPreparing)
+                              ? "crushbench run: interrupted while preparing the run; nothing written\n"
+                              : "crushbench run: interrupted inside a step that did not end within 5 s; resume from "
+                                "the last checkpoint (if any) with --resume\n";
+        if (::write(STDERR_FILENO, msg, std::strlen(msg)) < 0) {
+        }
+        std::_Exit(128 + sig);
+      }
+    }
+  }
+  std::atomic<bool> done_{false};
+  std::thread thread_;
+};
 
 // Installs SIGINT/SIGTERM handlers that only set a flag (the loop checks it between steps), and puts
 // the previous handlers back when the run ends. A signal during the input checks and the build (before
@@ -58,6 +116,12 @@ class SignalGuard {
 
 void check_io(IoStatus s, const std::string& what) {
   if (s != IoStatus::kOk) throw std::runtime_error("cannot write " + what + ": " + to_string(s));
+}
+
+std::string read_text_file(const std::string& path) {
+  std::string s;
+  if (read_whole_file(path, s) != IoStatus::kOk) throw InputError("cannot read '" + path + "'");
+  return s;
 }
 
 bool same_bits(const Vec3& a, const Vec3& b) { return std::memcmp(a.data(), b.data(), 3 * sizeof(double)) == 0; }
@@ -101,10 +165,12 @@ class Run final : public RunListener {
  private:
   void prepare_fresh();
   void prepare_resume();
+  void clamp_threads();
+  void refuse_other_run(const Scene& checkpoint_scene, const std::string& source) const;
   void vtk_frame();
   void checkpoint();
   void export_fclib();
-  void write_summary(const std::string& status, bool complete);
+  void write_summary(const std::string& status, bool complete, const std::string& failure = {});
   double elapsed() const {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
   }
@@ -116,6 +182,7 @@ class Run final : public RunListener {
   std::unique_ptr<RunLoop> loop_;
   RunnerState rs_;   // the files' bookkeeping; rs_.loop is filled from loop_ when a checkpoint is written
   std::int64_t last_checkpoint_step_ = -1;
+  bool already_complete_ = false;
   TimeseriesWriter ts_;
   std::unique_ptr<ProgressLine> progress_;
   std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now();
@@ -126,7 +193,10 @@ void Run::prepare_fresh() {
   scene_ = resolve_scene(opt_.scene_path, opt_.overrides, opt_.has_seed ? &opt_.seed : nullptr);
   if (scene_.output.export_fclib && !opt_.write_fclib)
     throw InputError("output.export_fclib: this build has no FCLIB writer");
+  check_scene_runnable(scene_, "scene " + opt_.scene_path);
+  clamp_threads();
   sim_ = build_or_throw(scene_, "scene " + opt_.scene_path);
+  check_built_geometry(*sim_, "scene " + opt_.scene_path);
   dir_ = opt_.out_dir;
   // Input is valid: only now touch the output folder.
   std::error_code ec;
@@ -134,6 +204,8 @@ void Run::prepare_fresh() {
   if (ec || !fs::is_directory(dir_)) throw InputError("cannot create output folder '" + dir_ + "'");
   // Outputs of an earlier run in the same folder would otherwise be passed off as this run's.
   for (const char* f : {"summary.json", "checkpoint.bin", "series.pvd"}) fs::remove(fs::path(dir_) / f, ec);
+  // The folder's scene: a --resume compares the checkpoint's with it (a checkpoint of another run is refused).
+  check_io(write_file_atomic(dir_ + "/scene.toml", scene_to_toml(scene_)), dir_ + "/scene.toml");
   loop_ = std::make_unique<RunLoop>(*sim_, scene_.output.timeseries_every);
   check_io(ts_.create(dir_ + "/timeseries.csv"), dir_ + "/timeseries.csv");
 }
@@ -153,9 +225,11 @@ void Run::prepare_resume() {
   const std::string source = "checkpoint " + path;
   Scene scene;
   apply_scene_toml(scene, ck.scene_toml, source, "", false);
+  refuse_other_run(scene, source);
   for (const std::string& o : opt_.overrides) apply_override(scene, o);
   validate_scene(scene, source);
   scene_ = scene;
+  clamp_threads();
   sim_ = build_or_throw(scene_, source);
   if (!RunLoop::fits(scene_, ck.runner.loop))
     throw InputError(source + ": output.snapshot_h_m / snapshot_force_N cannot change on --resume");
@@ -182,11 +256,32 @@ void Run::prepare_resume() {
   // A run stopped by a step or time limit continues if the (overridden) limit allows it (restore says so).
   sim_->restore(ck.sim, ck.world, std::move(ck.bodies), std::move(ck.events));
   sim_->mutable_world().restore_warm_start(ck.warm);
+  // A finished run (its stop, or a limit this resume does not raise): its outputs stay as they are. Its
+  // final snapshot, row and summary were written from the world after its last step, which the checkpoint
+  // does not hold in full (the contacts of that step); writing them again would lose them.
+  if (is_stopped(sim_->status())) {
+    std::string status;
+    bool complete = false;
+    try {
+      const nlohmann::json j = nlohmann::json::parse(read_text_file(dir_ + "/summary.json"));
+      status = j.at("status").get<std::string>();
+      complete = j.at("complete").get<bool>() || is_failure(sim_->status());
+    } catch (const std::exception&) {
+      complete = false;
+    }
+    if (status != to_string(sim_->status()) || !complete)
+      throw InputError(source + ": the checkpoint is of a finished run (" + std::string(to_string(sim_->status())) +
+                       ") but " + dir_ + "/summary.json is missing or of another state: its outputs cannot be "
+                       "rebuilt from the checkpoint; run the scene again");
+    already_complete_ = true;
+    return;
+  }
   rs_ = ck.runner;
   loop_ = std::make_unique<RunLoop>(*sim_, scene_.output.timeseries_every, ck.runner.loop);
   last_checkpoint_step_ = ck.world.steps;
   std::error_code ec;
   fs::remove(fs::path(dir_) / "summary.json", ec);
+  check_io(write_file_atomic(dir_ + "/scene.toml", scene_to_toml(scene_)), dir_ + "/scene.toml");
   check_io(ts_.resume(dir_ + "/timeseries.csv", rs_.timeseries_rows), dir_ + "/timeseries.csv");
   rs_.timeseries_rows = ts_.rows();
 }
@@ -234,13 +329,37 @@ void Run::export_fclib() {
   if (!why.empty()) throw std::runtime_error("cannot write " + dir_ + name + ": " + why);
 }
 
-void Run::write_summary(const std::string& status, bool complete) {
+void Run::clamp_threads() {
+  std::string note;
+  scene_.solver.threads = usable_threads(scene_.solver.threads, note);
+  if (!note.empty()) std::cerr << "crushbench run: note: " << note << "\n";
+}
+
+void Run::refuse_other_run(const Scene& checkpoint_scene, const std::string& source) const {
+  const std::string scene_path = dir_ + "/scene.toml";
+  std::error_code ec;
+  if (!fs::exists(scene_path, ec)) return;  // a folder of an older version: nothing to compare with
+  Scene folder;
+  apply_scene_toml(folder, read_text_file(scene_path), "scene " + scene_path, "", false);
+  std::string keys;
+  for (const std::string& k : differing_scene_keys(folder, checkpoint_scene)) {
+    // Limits may be raised by --set on resume; the thread count does not change results.
+    if (k == "time.max_steps" || k == "time.max_time" || k == "solver.threads") continue;
+    keys += (keys.empty() ? "" : ", ") + k;
+  }
+  if (!keys.empty())
+    throw InputError(source + ": the checkpoint is of another scene than the run in " + dir_ +
+                     " (differing keys: " + keys + "); refused, the outputs would mix two runs");
+}
+
+void Run::write_summary(const std::string& status, bool complete, const std::string& failure) {
   SummaryInfo info;
   info.scene = scene_to_json(scene_);
   info.version = opt_.version;
   info.wall_time_s = rs_.wall_time_s + elapsed();
   info.status = status;
   info.complete = complete;
+  info.failure = failure;
   info.counters = loop_->state().counters;
   const std::string text = make_summary(*sim_, info).dump(2) + "\n";
   check_io(write_file_atomic(dir_ + "/summary.json", text), dir_ + "/summary.json");
@@ -268,11 +387,22 @@ void Run::stopped(const Simulation& sim, const SimulationStepInfo& /*last*/) {
 
 int Run::execute() {
   SignalGuard guard;
+  g_stage = static_cast<int>(Stage::kPreparing);
+  SignalWatchdog watchdog;
   if (opt_.resume_dir.empty()) prepare_fresh();
   else prepare_resume();
+  if (already_complete_) {
+    const bool failed = is_failure(sim_->status());
+    std::cerr << "crushbench run: " << dir_ << ": the run "
+              << (failed ? "has already ended in a failure (" : "is already complete (") << to_string(sim_->status())
+              << "); its outputs are left as they are\n";
+    return failed ? 1 : 0;
+  }
 
-  progress_ = std::make_unique<ProgressLine>(!opt_.quiet && ::isatty(STDERR_FILENO) == 1);
+  progress_ = std::make_unique<ProgressLine>(!opt_.quiet, ::isatty(STDERR_FILENO) == 1);
+  g_stage = static_cast<int>(Stage::kStepping);
   const bool done = loop_->run(*this, [] { return g_signal != 0; });
+  g_stage = static_cast<int>(Stage::kFinishing);
   progress_->finish();
 
   if (!done) {  // interrupted
@@ -283,12 +413,15 @@ int Run::execute() {
               << sim_->world().step_count() << "; resume with: crushbench run --resume " << dir_ << "\n";
     return sig == SIGTERM ? kExitInterruptedTerm : kExitInterruptedInt;
   }
-  write_summary(to_string(sim_->status()), true);
-  if (sim_->status() == RunStatus::kNonFiniteState) {
-    std::cerr << "crushbench run: non-finite state (NaN/inf) at step " << sim_->world().step_count()
-              << "; the run stopped\n";
+  if (is_failure(sim_->status())) {
+    const std::string why = sim_->status() == RunStatus::kNonFiniteState
+                                ? "non-finite state (NaN/inf) at step " + std::to_string(sim_->world().step_count())
+                                : describe_grain_outside(sim_->world());
+    write_summary(to_string(sim_->status()), false, why);
+    std::cerr << "crushbench run: failed: " << why << "; the run stopped\n";
     return 1;
   }
+  write_summary(to_string(sim_->status()), true);
   return 0;
 }
 

@@ -284,7 +284,9 @@ void interrupt_and_resume(int sig, int expected_exit, const std::string& name, b
 TEST(CmdRun, SigintWritesCheckpointAndIncompleteSummary) { interrupt_and_resume(SIGINT, 130, "sigint", true); }
 TEST(CmdRun, SigtermWritesCheckpointAndIncompleteSummary) { interrupt_and_resume(SIGTERM, 143, "sigterm", false); }
 
-TEST(CmdRun, NonFiniteStateExitsOneWithCompleteSummary) {
+// This scene ran into a non-finite state (exit 1); its time step is now refused before the run against the
+// scene's time scales (issue 16). The non-finite state during a run: reliability_test.cpp.
+TEST(CmdRun, OverflowingSceneIsRefusedBeforeTheRun) {
   const std::string dir = temp_dir("nonfinite");
   // g = -1e308 m/s^2 and dt = 1 s: the velocity overflows to -inf in the second step.
   const std::string scene = write(dir + "/nf.toml", R"([grain]
@@ -305,11 +307,10 @@ checkpoint_every = 1
 brute_force_pairs = true
 )");
   const auto r = run_crushbench("run " + scene + " --out " + dir + "/out");
-  EXPECT_EQ(r.exit_code, 1) << r.err;
-  const auto j = summary(dir + "/out");
-  EXPECT_TRUE(j["complete"].get<bool>());
-  EXPECT_EQ(j["status"], "non_finite_state");
-  EXPECT_TRUE(fs::exists(dir + "/out/checkpoint.bin"));  // the last good one stays
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_EQ(crush::test::count_lines(r.err), 1) << r.err;
+  EXPECT_NE(r.err.find("key 'time.dt' = 1"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(dir + "/out"));
 }
 
 TEST(CmdRun, SeedOverride) {
