@@ -1,0 +1,355 @@
+// Issue 16 (reliability), each case through the real binary: resuming a finished run leaves its outputs
+// as they were; a checkpoint of another scene is refused; scenes that would never end, or whose geometry or
+// time step cannot give a meaningful run, are refused before the run (exit 2, one line naming the keys,
+// no output folder); a grain leaving the container or a non-finite state ends the run as a named failure
+// (exit 1, "complete": false); SIGTERM during the build stops at once; too many threads are clamped; a
+// damaged FCLIB file gives exit 2 and one line.
+#include <fcntl.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <thread>
+
+#include <nlohmann/json.hpp>
+
+#include "app/cli_test_util.h"
+#include "app/io/checkpoint.h"
+#include "app/io/progress.h"
+#include "app/io/run_checks.h"
+#include "app/io/scene_file.h"
+#include "solver/scene/containment.h"
+#include "solver/scene/simulation.h"
+
+extern char** environ;
+
+namespace {
+
+namespace fs = std::filesystem;
+using crush::test::count_lines;
+using crush::test::read_file;
+using crush::test::run_crushbench;
+
+std::string temp_dir(const std::string& name) {
+  const fs::path d = fs::path(CRUSHBENCH_BINARY_DIR) / "io_test_tmp" / ("rel_" + name);
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d.string();
+}
+
+std::string write(const std::string& path, const std::string& text) {
+  std::ofstream(path) << text;
+  return path;
+}
+
+nlohmann::json summary(const std::string& dir) { return nlohmann::json::parse(read_file(dir + "/summary.json")); }
+
+std::string data(const std::string& name) { return std::string(CRUSHBENCH_SOURCE_DIR) + "/tests/app/data/" + name; }
+std::string scene(const std::string& name) { return std::string(CRUSHBENCH_SOURCE_DIR) + "/data/scenes/" + name; }
+
+// Every file under `dir` with its contents.
+std::map<std::string, std::string> contents(const std::string& dir) {
+  std::map<std::string, std::string> out;
+  for (const auto& e : fs::recursive_directory_iterator(dir))
+    if (e.is_regular_file()) out[fs::relative(e.path(), dir).string()] = read_file(e.path().string());
+  return out;
+}
+
+// Three 2 cm cubes stacked on the bottom plate, 120 steps, checkpoints every 40.
+constexpr const char* kCubes = R"(name = "three cubes"
+seed = 3
+[grain]
+shape = "cube"
+size_m = 0.01
+count = 3
+placement = "stack"
+[container]
+cylinder = false
+[deposition]
+enabled = false
+[time]
+dt = 1e-4
+max_steps = 120
+[output]
+timeseries_every = 10
+checkpoint_every = 40
+[solver]
+brute_force_pairs = true
+)";
+
+TEST(Reliability, ResumeOfAFinishedRunLeavesEveryOutputAsItWas) {
+  const std::string dir = temp_dir("resume_finished");
+  const std::string sc = write(dir + "/cubes.toml", kCubes);
+  ASSERT_EQ(run_crushbench("run " + sc + " --out " + dir + "/out").exit_code, 0);
+  const auto before = contents(dir + "/out");
+  ASSERT_GT(count_lines(before.at("contacts_final.csv")), 1);
+  for (const char* extra : {"", " --set time.max_steps=100", " --set time.max_steps=120"}) {
+    const auto r = run_crushbench("run --resume " + dir + "/out" + extra);
+    EXPECT_EQ(r.exit_code, 0) << extra << ": " << r.err;
+    EXPECT_NE(r.err.find("already complete"), std::string::npos) << r.err;
+    EXPECT_EQ(count_lines(r.err), 1) << r.err;
+    EXPECT_EQ(contents(dir + "/out"), before) << extra;
+  }
+  // A larger limit still continues the run (the outputs then are those of the longer run).
+  const auto r = run_crushbench("run --resume " + dir + "/out --set time.max_steps=160");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(summary(dir + "/out")["steps"], 160);
+  EXPECT_TRUE(summary(dir + "/out")["complete"].get<bool>());
+}
+
+TEST(Reliability, CheckpointOfAnotherSceneIsRefusedNamingTheKeys) {
+  const std::string dir = temp_dir("other_scene");
+  const std::string a = write(dir + "/a.toml", kCubes);
+  std::string other = kCubes;
+  other.replace(other.find("seed = 3"), 8, "seed = 4");
+  other.replace(other.find("max_steps = 120"), 15, "max_steps = 80");
+  const std::string b = write(dir + "/b.toml", other + "friction = 0.5\n");
+  ASSERT_EQ(run_crushbench("run " + a + " --out " + dir + "/a --set time.max_steps=40").exit_code, 0);
+  ASSERT_EQ(run_crushbench("run " + b + " --out " + dir + "/b").exit_code, 0);
+  fs::copy_file(dir + "/b/checkpoint.bin", dir + "/a/checkpoint.bin", fs::copy_options::overwrite_existing);
+  const auto before = contents(dir + "/a");
+  const auto r = run_crushbench("run --resume " + dir + "/a --set time.max_steps=120");
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_EQ(count_lines(r.err), 1) << r.err;
+  EXPECT_NE(r.err.find("another scene"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("seed"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("solver.friction"), std::string::npos) << r.err;
+  EXPECT_EQ(r.err.find("time.max_steps"), std::string::npos) << r.err;  // limits may change on resume
+  EXPECT_EQ(contents(dir + "/a"), before);
+}
+
+struct Refused {
+  std::string args;
+  std::vector<std::string> names;
+};
+
+void expect_refused_before_the_run(const std::vector<Refused>& cases, const std::string& dir) {
+  for (std::size_t i = 0; i < cases.size(); ++i) {
+    const std::string out = dir + "/out" + std::to_string(i);
+    const auto r = run_crushbench("run " + cases[i].args + " --out " + out);
+    EXPECT_EQ(r.exit_code, 2) << cases[i].args << ": " << r.err;
+    EXPECT_EQ(count_lines(r.err), 1) << cases[i].args << ": " << r.err;
+    for (const std::string& n : cases[i].names) EXPECT_NE(r.err.find(n), std::string::npos) << cases[i].args << ": " << r.err;
+    EXPECT_FALSE(fs::exists(out)) << cases[i].args;
+  }
+}
+
+TEST(Reliability, ScenesThatWouldNeverEndAreRefusedBeforeTheRun) {
+  const std::string dir = temp_dir("never_end");
+  expect_refused_before_the_run(
+      {
+          {data("empty_scene.toml"), {"no stop can trigger", "no stop is set", "time.max_steps"}},
+          {data("plate_never_moves.toml"), {"no stop can trigger", "stop.h_m", "loading.rate"}},
+          {scene("single_grain_ci.toml") + " --set loading.rate=0", {"stop.h_m", "loading.rate"}},
+          {data("first_break_without_breakage.toml"), {"stop.first_break", "breakage.enabled"}},
+          {scene("single_grain_ci.toml") + " --set time.dt=1e-320", {"time.dt", "at least 1e-09 s"}},
+          {scene("single_grain_ci.toml") + " --set grain.count=2147483647", {"grain.count", "2147483647"}},
+          {scene("single_grain_ci.toml") + " --set grain.vertices=2147483647", {"grain.vertices"}},
+      },
+      dir);
+}
+
+TEST(Reliability, ImpossibleScenesAreRefusedBeforeTheRun) {
+  const std::string dir = temp_dir("impossible");
+  expect_refused_before_the_run(
+      {
+          {scene("single_grain_ci.toml") + " --set container.cylinder_radius_m=0.001",
+           {"container.cylinder_radius_m", "0.001", "cannot fit"}},
+          {scene("single_grain_ci.toml") + " --set time.dt=1.0", {"time.dt", "too large"}},
+          {scene("packed_bed_ci.toml") + " --set deposition.dt=0.5", {"deposition.dt", "too large"}},
+          {scene("single_grain_ci.toml") + " --set grain.density=1e308", {"grain.density", "1e+308"}},
+          {data("plate_inside_grain.toml"), {"loading.h0_m", "0.05", "inside"}},
+      },
+      dir);
+}
+
+TEST(Reliability, EveryShippedSceneStillPassesThePreRunChecks) {
+  // The CI runs them: each must have a stop that can trigger, and get past the geometric checks (run here
+  // for one step).
+  const std::string dir = temp_dir("shipped");
+  int n = 0;
+  for (const auto& e : fs::recursive_directory_iterator(std::string(CRUSHBENCH_SOURCE_DIR) + "/data/scenes")) {
+    if (e.path().extension() != ".toml") continue;
+    try {
+      const crush::Scene s = crush::io::load_scene_file(e.path().string());
+      crush::io::validate_scene(s, "scene");
+      crush::io::check_scene_runnable(s, "scene " + e.path().string());
+    } catch (const crush::io::SceneError& err) {
+      ADD_FAILURE() << err.what();
+    }
+    const std::string out = dir + "/o" + std::to_string(n++);
+    const auto r = run_crushbench("run " + e.path().string() + " --out " + out + " --set time.max_steps=1");
+    EXPECT_EQ(r.exit_code, 0) << e.path() << ": " << r.err;
+  }
+  EXPECT_GE(n, 10);
+}
+
+// Resumes `dir` from its checkpoint after `edit` changed the first body: the run must end as a named
+// failure, exit 1, "complete": false.
+nlohmann::json resume_doctored(const std::string& dir, const std::function<void(crush::Body&)>& edit,
+                               std::string& err) {
+  crush::io::Checkpoint ck;
+  std::string why;
+  EXPECT_EQ(crush::io::read_checkpoint(dir + "/checkpoint.bin", ck, why), crush::io::CheckpointStatus::kOk) << why;
+  edit(ck.bodies.at(0));
+  EXPECT_EQ(crush::io::write_checkpoint(dir + "/checkpoint.bin", ck), crush::io::CheckpointStatus::kOk);
+  const auto r = run_crushbench("run --resume " + dir + " --set time.max_steps=200");
+  EXPECT_EQ(r.exit_code, 1) << r.err;
+  EXPECT_EQ(count_lines(r.err), 1) << r.err;
+  err = r.err;
+  return summary(dir);
+}
+
+TEST(Reliability, AGrainLeavingTheContainerIsANamedFailure) {
+  const std::string dir = temp_dir("outside");
+  std::string with_cylinder = kCubes;
+  with_cylinder.replace(with_cylinder.find("cylinder = false"), 16, "cylinder_radius_m = 0.05");
+  const std::string sc = write(dir + "/cubes.toml", with_cylinder);
+  ASSERT_EQ(run_crushbench("run " + sc + " --out " + dir + "/out --set time.max_steps=40").exit_code, 0);
+  std::string err;
+  const auto j = resume_doctored(dir + "/out", [](crush::Body& b) { b.pose.translation.x() = 0.5; }, err);
+  EXPECT_FALSE(j["complete"].get<bool>());
+  EXPECT_EQ(j["status"], "grain_outside_container");
+  EXPECT_EQ(j["stop_reason"], "grain_outside_container");
+  EXPECT_NE(j["failure"].get<std::string>().find("left the cylinder"), std::string::npos) << j["failure"];
+  EXPECT_NE(err.find("container.cylinder_radius_m"), std::string::npos) << err;
+}
+
+TEST(Reliability, ANonFiniteStateIsANamedFailure) {
+  const std::string dir = temp_dir("nonfinite");
+  const std::string sc = write(dir + "/cubes.toml", kCubes);
+  ASSERT_EQ(run_crushbench("run " + sc + " --out " + dir + "/out --set time.max_steps=40").exit_code, 0);
+  std::string err;
+  const auto j = resume_doctored(
+      dir + "/out", [](crush::Body& b) { b.velocity.z() = std::numeric_limits<double>::infinity(); }, err);
+  EXPECT_FALSE(j["complete"].get<bool>());
+  EXPECT_EQ(j["status"], "non_finite_state");
+  EXPECT_NE(err.find("non-finite"), std::string::npos) << err;
+}
+
+TEST(Reliability, ContainmentFindsTheGrainThatLeft) {
+  crush::Scene s;
+  s.grain.shape = crush::GrainShape::kCube;
+  s.grain.size_m = 0.01;
+  s.deposition.enabled = false;
+  s.time.dt = 1e-4;
+  s.solver.brute_force_pairs = true;
+  crush::BuildResult b = crush::Simulation::build(s);
+  ASSERT_TRUE(b.ok()) << b.message;
+  crush::Simulation& sim = *b.simulation;
+  EXPECT_EQ(crush::first_grain_outside(sim.world()), -1);
+  sim.step();
+  EXPECT_EQ(sim.status(), crush::RunStatus::kRunning);
+  sim.mutable_world().mutable_bodies()[0].pose.translation.z() = -1.0;  // through the bottom plate
+  EXPECT_EQ(crush::first_grain_outside(sim.world()), 0);
+  EXPECT_NE(crush::describe_grain_outside(sim.world()).find("bottom plate"), std::string::npos);
+  sim.step();
+  EXPECT_EQ(sim.status(), crush::RunStatus::kGrainOutside);
+  EXPECT_TRUE(crush::is_failure(sim.status()));
+}
+
+struct Spawned {
+  pid_t pid = -1;
+};
+
+Spawned spawn_crushbench(std::vector<std::string> args, const std::string& log) {
+  std::vector<std::string> all = {std::string(CRUSHBENCH_BINARY_DIR) + "/crushbench"};
+  all.insert(all.end(), args.begin(), args.end());
+  std::vector<char*> argv;
+  for (auto& a : all) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  posix_spawn_file_actions_t fa;
+  posix_spawn_file_actions_init(&fa);
+  posix_spawn_file_actions_addopen(&fa, 1, (log + ".out").c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  posix_spawn_file_actions_addopen(&fa, 2, (log + ".err").c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  Spawned s;
+  if (posix_spawn(&s.pid, argv[0], &fa, nullptr, argv.data(), environ) != 0) s.pid = -1;
+  posix_spawn_file_actions_destroy(&fa);
+  return s;
+}
+
+TEST(Reliability, SigtermDuringALongBuildStopsAtOnce) {
+  const std::string dir = temp_dir("sigterm_build");
+  // 200 000 grains: drawing their hulls takes minutes.
+  const Spawned p = spawn_crushbench({"run", scene("packed_bed_ci.toml"), "--out", dir + "/out", "--set",
+                                      "grain.count=200000", "--set", "container.cylinder_radius_m=2.0"},
+                                     dir + "/log");
+  ASSERT_GT(p.pid, 0);
+  std::this_thread::sleep_for(std::chrono::milliseconds(1500));
+  kill(p.pid, SIGTERM);
+  const auto t0 = std::chrono::steady_clock::now();
+  int status = 0;
+  bool ended = false;
+  while (std::chrono::steady_clock::now() - t0 < std::chrono::seconds(10)) {
+    if (waitpid(p.pid, &status, WNOHANG) == p.pid) {
+      ended = true;
+      break;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  if (!ended) {
+    kill(p.pid, SIGKILL);
+    waitpid(p.pid, &status, 0);
+  }
+  ASSERT_TRUE(ended) << "still building 10 s after SIGTERM";
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 143) << read_file(dir + "/log.err");
+  EXPECT_FALSE(fs::exists(dir + "/out/summary.json"));
+}
+
+TEST(Reliability, ThreadsAboveTheProcessorsAreClampedWithANote) {
+  const std::string dir = temp_dir("threads");
+  const std::string sc = write(dir + "/cubes.toml", kCubes);
+  const auto t0 = std::chrono::steady_clock::now();
+  const auto r = run_crushbench("run " + sc + " --out " + dir + "/out --set solver.threads=1000");
+  const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.err.find("solver.threads = 1000"), std::string::npos) << r.err;
+  EXPECT_EQ(count_lines(r.err), 1) << r.err;
+  EXPECT_LT(s, 20.0);
+  const auto one = run_crushbench("run " + sc + " --out " + dir + "/one");
+  ASSERT_EQ(one.exit_code, 0) << one.err;
+  EXPECT_EQ(summary(dir + "/out")["bodies"], summary(dir + "/one")["bodies"]);
+}
+
+TEST(Reliability, ProgressIsLoggedAtALowRateWhenStderrIsNotATerminal) {
+  crush::Scene s;
+  s.grain.shape = crush::GrainShape::kCube;
+  s.grain.size_m = 0.01;
+  s.deposition.enabled = false;
+  s.time.dt = 1e-4;
+  s.time.max_steps = 100;
+  s.solver.brute_force_pairs = true;
+  crush::BuildResult b = crush::Simulation::build(s);
+  ASSERT_TRUE(b.ok()) << b.message;
+  crush::io::ProgressLine line(true, false);
+  testing::internal::CaptureStderr();
+  line.update(*b.simulation, 1.0);
+  line.update(*b.simulation, crush::io::kLogIntervalSeconds - 1.0);
+  line.update(*b.simulation, crush::io::kLogIntervalSeconds + 0.5);
+  line.update(*b.simulation, crush::io::kLogIntervalSeconds + 2.0);
+  line.finish();
+  const std::string err = testing::internal::GetCapturedStderr();
+  EXPECT_EQ(count_lines(err), 1) << err;
+  EXPECT_EQ(err.find('\r'), std::string::npos) << err;
+}
+
+TEST(Reliability, DamagedFclibFileExitsTwoWithOneLine) {
+  // A byte-mutated FCLIB file on which libfclib printed its own error and called exit(1).
+  const std::string f = data("fclib_damaged_exits.hdf5");
+  const auto r = run_crushbench("fclib-solve " + f + " --siconos none");
+  EXPECT_EQ(r.exit_code, 2) << r.out << r.err;
+  EXPECT_EQ(count_lines(r.err), 1) << r.err;
+  EXPECT_NE(r.err.find(f), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("reader_failed"), std::string::npos) << r.err;
+  EXPECT_TRUE(r.out.empty()) << r.out;
+}
+
+}  // namespace
