@@ -5,14 +5,19 @@
 //
 // Writes into DIR: timeseries.csv, fragments_<tag>.csv / contacts_<tag>.csv snapshots (and _final),
 // vtk/*.vtp + series.pvd (output.vtk_every > 0), checkpoint.bin (output.checkpoint_every > 0, and on
-// SIGINT/SIGTERM), fclib/step_<n>.hdf5 (output.export_fclib), and summary.json last (atomically).
+// SIGINT/SIGTERM), fclib/step_<n>.hdf5 (output.export_fclib), scene.toml (the resolved scene, first) and
+// summary.json last (atomically).
 //
-// Exit codes: 0 the run completed (any stop criterion, also a step or time limit, or no grains left);
-// 1 NaN/inf in the state (summary.json says non_finite_state, complete: true; the last checkpoint stays)
+// Exit codes: 0 the run completed (any stop criterion, also a step or time limit, or no grains left), or
+// a --resume of a finished run (one line "already complete", every output left as it was); 1 a failure of
+// the run: NaN/inf in the state or a grain outside the container (summary.json: complete false, status and
+// stop_reason non_finite_state / grain_outside_container, failure the reason; the last checkpoint stays),
 // or an internal failure (an output could not be written); 2 bad input, detected before DIR is created
-// or touched (no summary.json); 130 / 143 interrupted by SIGINT / SIGTERM (checkpoint.bin written,
+// or touched (no summary.json): also a scene refused by app/io/run_checks.h, or a checkpoint of another
+// scene than DIR/scene.toml; 130 / 143 interrupted by SIGINT / SIGTERM (checkpoint.bin written,
 // summary.json with complete: false and status "interrupted"; a second signal while that is written ends
-// the process at once, leaving the previous checkpoint and summary intact).
+// the process at once, leaving the previous checkpoint and summary intact; during the build, or inside a
+// step that does not end within 5 s, the process ends then without writing: see runner.cpp).
 #pragma once
 
 #include <cstdint>
