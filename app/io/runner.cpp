@@ -86,8 +86,9 @@ class SignalWatchdog {
 };
 
 // Installs SIGINT/SIGTERM handlers that only set a flag (the loop checks it between steps), and puts
-// the previous handlers back when the run ends. A signal during the input checks and the build (before
-// the loop) is handled the same way: the loop then stops before its first step.
+// the previous handlers back when the run ends. A signal during the input checks and the build ends the
+// process (SignalWatchdog below); one after the output folder is first touched stops the loop before its
+// first step.
 class SignalGuard {
  public:
   SignalGuard() {
@@ -198,7 +199,9 @@ void Run::prepare_fresh() {
   sim_ = build_or_throw(scene_, "scene " + opt_.scene_path);
   check_built_geometry(*sim_, "scene " + opt_.scene_path);
   dir_ = opt_.out_dir;
-  // Input is valid: only now touch the output folder.
+  // Input is valid: only now touch the output folder. From here a signal is acted on between steps (the
+  // loop stops before its first step), not by ending the process while files are being written.
+  g_stage = static_cast<int>(Stage::kStepping);
   std::error_code ec;
   fs::create_directories(dir_, ec);
   if (ec || !fs::is_directory(dir_)) throw InputError("cannot create output folder '" + dir_ + "'");
@@ -279,6 +282,7 @@ void Run::prepare_resume() {
   rs_ = ck.runner;
   loop_ = std::make_unique<RunLoop>(*sim_, scene_.output.timeseries_every, ck.runner.loop);
   last_checkpoint_step_ = ck.world.steps;
+  g_stage = static_cast<int>(Stage::kStepping);  // the folder is touched from here (see prepare_fresh)
   std::error_code ec;
   fs::remove(fs::path(dir_) / "summary.json", ec);
   check_io(write_file_atomic(dir_ + "/scene.toml", scene_to_toml(scene_)), dir_ + "/scene.toml");
