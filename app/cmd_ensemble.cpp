@@ -102,6 +102,9 @@ int run_ensemble_command(const EnsembleCliOptions& o) {
     const std::uint64_t seed = static_cast<std::uint64_t>(o.seed);
     base = crush::io::resolve_scene(o.scene_path, o.overrides, o.seed >= 0 ? &seed : nullptr);
     crush::io::check_scene_runnable(base, "scene " + o.scene_path);  // a stop that can trigger, dt, density
+    std::string note;
+    base.solver.threads = crush::io::usable_threads(base.solver.threads, note);
+    if (!note.empty()) std::cerr << "crushbench ensemble: note: " << note << "\n";
   } catch (const crush::io::SceneError& e) {
     throw UsageError(e.what());
   }
