@@ -304,6 +304,37 @@ TEST(Reliability, SigtermDuringALongBuildStopsAtOnce) {
   EXPECT_FALSE(fs::exists(dir + "/out/summary.json"));
 }
 
+TEST(Reliability, SigtermInsideALongStepStopsWithinTheGrace) {
+  const std::string dir = temp_dir("sigterm_step");
+  const Spawned p = spawn_crushbench({"run", data("long_step.toml"), "--out", dir + "/out"}, dir + "/log");
+  ASSERT_GT(p.pid, 0);
+  // The folder's scene.toml is written just before the loop starts its first (endless) step.
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(30);
+  while (std::chrono::steady_clock::now() < deadline && !fs::exists(dir + "/out/scene.toml"))
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  kill(p.pid, SIGTERM);
+  const auto t0 = std::chrono::steady_clock::now();
+  int status = 0;
+  bool ended = false;
+  while (std::chrono::steady_clock::now() - t0 < std::chrono::seconds(20)) {
+    if (waitpid(p.pid, &status, WNOHANG) == p.pid) {
+      ended = true;
+      break;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  if (!ended) {
+    kill(p.pid, SIGKILL);
+    waitpid(p.pid, &status, 0);
+  }
+  ASSERT_TRUE(ended) << "still inside the step 20 s after SIGTERM";
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 143) << read_file(dir + "/log.err");
+  EXPECT_NE(read_file(dir + "/log.err").find("did not end within 5 s"), std::string::npos);
+  EXPECT_FALSE(fs::exists(dir + "/out/summary.json"));  // nothing passed off as a result
+}
+
 TEST(Reliability, ThreadsAboveTheProcessorsAreClampedWithANote) {
   const std::string dir = temp_dir("threads");
   const std::string sc = write(dir + "/cubes.toml", kCubes);
