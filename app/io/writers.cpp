@@ -161,6 +161,8 @@ nlohmann::json make_summary(const Simulation& sim, const SummaryInfo& info) {
   j["complete"] = info.complete;
   j["status"] = info.status;
   if (!sim.stop_detail().empty()) j["stop_detail"] = sim.stop_detail();
+  j["stop_reason"] = info.status;
+  if (!info.failure.empty()) j["failure"] = info.failure;
   j["version"] = info.version;
   j["scene"] = info.scene;
   j["seed"] = sim.scene().seed;

@@ -9,6 +9,7 @@
 #include "solver/breakage/grain_split.h"
 #include "solver/breakage/grain_stress.h"
 #include "solver/geometry/random_grain.h"
+#include "solver/scene/containment.h"
 #include "solver/scene/grain_loads.h"
 #include "solver/scene/placement.h"
 #include "solver/scene/scene_mapping.h"
@@ -36,6 +37,7 @@ const char* to_string(RunStatus s) {
     case RunStatus::kNonFiniteState: return "non_finite_state";
     case RunStatus::kNoGrains: return "no_grains";
     case RunStatus::kFragmentLimit: return "fragment_limit";
+    case RunStatus::kGrainOutside: return "grain_outside_container";
   }
   return "unknown";
 }
@@ -309,6 +311,7 @@ void Simulation::apply_breakage(SimulationStepInfo& info) {
 void Simulation::check_stop() {
   if (is_stopped(status_)) return;
   if (world_.bodies().empty()) status_ = RunStatus::kNoGrains;
+  else if (first_grain_outside(world_) >= 0) status_ = RunStatus::kGrainOutside;
   else if (phase_ == Phase::kLoading) {
     const StopSpec& s = scene_.stop;
     if (s.first_break && first_break_) status_ = RunStatus::kStopFirstBreak;

@@ -31,9 +31,15 @@ enum class RunStatus : std::uint8_t {
   kNonFiniteState,     // NaN/inf in the state: the run stops, the last good checkpoint stays
   kNoGrains,           // every grain was removed
   kFragmentLimit,      // a split would exceed breakage.max_fragments: a runaway rule (stop_detail() says which)
+  kGrainOutside,       // a grain left the container (containment.h): a failure, like kNonFiniteState
 };
 const char* to_string(RunStatus s);
 inline bool is_stopped(RunStatus s) { return s != RunStatus::kRunning; }
+// A stop that is a failure of the run (its results mean nothing), not one of its stop criteria or limits.
+// A runaway rule (kFragmentLimit) is one too: its run has no result, and stop_detail() names the rule and grain.
+inline bool is_failure(RunStatus s) {
+  return s == RunStatus::kNonFiniteState || s == RunStatus::kGrainOutside || s == RunStatus::kFragmentLimit;
+}
 
 
 struct BreakEvent {
