@@ -40,7 +40,9 @@ constexpr double kDmax = 0.05;    // m
 struct Truth {
   double alpha = 2.45;
   std::vector<double> unbroken;  // fraction of fragments still near d_max (the PSD converges as it falls)
-  std::vector<double> c;         // <z> = 2 exp(c x) [1 + v_shape (x - 0.65)^2]
+  std::vector<double> c;         // <z> = z_amplitude exp(c x) [1 + v_shape (x - 0.65)^2]
+  double z_amplitude = 3.1;      // 3.1 exp(2.1) ~ 25: the paper's "<z> up to 25" for the largest grains
+  double fragments_per_grain = 60.0;  // the paper's 30 000 from 500 grains
   double v_shape = 0.0;          // > 0: not an exponential in x
   std::vector<double> a_all;     // a_n of the contacts with small fragments
   std::vector<double> a_big;     // a_n of the contacts between grains of < 4 generations
@@ -74,6 +76,8 @@ Truth contrary() {
     t.spans[k] = k == 5;                                   // spans only at the end
   }
   t.v_shape = 30.0;
+  t.z_amplitude = 1.0;
+  t.fragments_per_grain = 3.0;
   t.first_fracture_fraction = 0.7;
   t.first_fracture_strain = 0.3;
   t.final_strain = 0.05;
@@ -111,7 +115,7 @@ Snapshot snapshot(const GslRng& rng, const Truth& t, std::size_t k) {
     f.diameter_m = x * kDmax;
     f.volume_m3 = 0.3 * std::pow(f.diameter_m, 3.0);
     f.generation = x > 0.5 ? 0 : 6;
-    const double z = 2.0 * std::exp(t.c[k] * x) * (1.0 + t.v_shape * (x - 0.65) * (x - 0.65));
+    const double z = t.z_amplitude * std::exp(t.c[k] * x) * (1.0 + t.v_shape * (x - 0.65) * (x - 0.65));
     f.coordination = static_cast<int>(std::lround(z));
     (x > 0.5 ? big : small).push_back(f.id);
     s.fragments.push_back(f);
@@ -187,6 +191,9 @@ RunRecord record(std::uint64_t seed, const Truth& t) {
   Snapshot fin = r.snapshots.back();
   fin.tag = "final";
   r.snapshots.push_back(fin);
+  // The grains when loading began: as many as give the truth's fragments per grain at the end.
+  const int g0 = std::max(1, static_cast<int>(std::lround(static_cast<double>(fin.fragments.size()) / t.fragments_per_grain)));
+  for (TimeRow& row : r.series) row.grains = g0;
   return r;
 }
 
@@ -222,7 +229,19 @@ const std::vector<std::string> kNames = {
     "packed_bed_mechanics.first_fracture_load_fraction",
     "packed_bed_mechanics.first_fracture_strain",
     "packed_bed_mechanics.final_strain",
+    "packed_bed_coordination.top_bin_mean_z",
+    "packed_bed_mechanics.first_fracture_kN",
+    "packed_bed_mechanics.fragments_per_grain",
 };
+// Observations: shown, never counted (a_n > 0 under a vertical load cannot fail).
+const std::vector<std::string> kObservations = {"packed_bed_anisotropy.a_n_all_first",
+                                                "packed_bed_anisotropy.a_n_big_final"};
+bool is_observation(const std::string& n) {
+  return std::find(kObservations.begin(), kObservations.end(), n) != kObservations.end();
+}
+// The synthetic beds end at kFinalN (20 kN), so their first fracture in kN (18/102 of it) is not the paper's
+// 18 kN whatever the truth: that statistic is tested on its own below.
+const std::string kAbsoluteLoad = "packed_bed_mechanics.first_fracture_kN";
 
 TEST(PackedBedCase, PublishedValuesAreReadFromTheToml) {
   const Published& p = published();
@@ -254,15 +273,20 @@ TEST(PackedBedCase, RealisationsScaleTheSnapshotLoadsToTheScene) {
 
 TEST(PackedBedCase, PaperLikeEnsemblePassesEveryStatistic) {
   const Truth t = paper_like();
-  const std::vector<RunRecord> records = {record(101, t), record(102, t)};
+  // Six realisations: with two, a proportion's Wilson interval cannot leave (0.5, 1] and the t intervals
+  // of one degree of freedom are wide (the CI tier's statistics are inconclusive, not reproduced).
+  std::vector<RunRecord> records;
+  for (std::uint64_t s = 101; s <= 106; ++s) records.push_back(record(s, t));
   const CaseResult res = make_packed_bed_case()->evaluate(Tier::kCi, records, published());
-  EXPECT_EQ(res.realisations, 2);
+  EXPECT_EQ(res.realisations, 6);
   EXPECT_EQ(res.failed_realisations, 0);
   const auto m = by_name(res);
   for (const std::string& n : kNames) {
     ASSERT_TRUE(m.count(n)) << n;
-    EXPECT_TRUE(m.at(n).pass) << n << ": measured " << m.at(n).measured << " published " << m.at(n).published
-                              << " tol " << m.at(n).tolerance << " -- " << m.at(n).note;
+    if (n == kAbsoluteLoad) continue;
+    const Outcome want = is_observation(n) ? Outcome::kObservation : Outcome::kReproduced;
+    EXPECT_EQ(m.at(n).outcome, want) << n << ": measured " << m.at(n).measured << " -- " << m.at(n).reason << " -- "
+                                     << m.at(n).note;
   }
   EXPECT_EQ(res.statistics.size(), kNames.size());
   // The numbers themselves, against the truth the records were drawn from.
@@ -291,11 +315,71 @@ TEST(PackedBedCase, PaperLikeEnsemblePassesEveryStatistic) {
 
 TEST(PackedBedCase, ContraryEnsembleFailsEachFinding) {
   const Truth t = contrary();
-  const std::vector<RunRecord> records = {record(201, t), record(202, t)};
+  std::vector<RunRecord> records;
+  for (std::uint64_t s = 201; s <= 206; ++s) records.push_back(record(s, t));
   const auto m = by_name(make_packed_bed_case()->evaluate(Tier::kCi, records, published()));
   for (const std::string& n : kNames) {
     ASSERT_TRUE(m.count(n)) << n;
-    EXPECT_FALSE(m.at(n).pass) << n << ": measured " << m.at(n).measured << " -- " << m.at(n).note;
+    // c_final: the contrary <z> is not an exponential (v_shape), so its c is too noisy to exclude the band;
+    // it is tested on a clean exponential below.
+    if (n == "packed_bed_coordination.c_final") continue;
+    const Outcome want = is_observation(n) ? Outcome::kObservation : Outcome::kNotReproduced;
+    EXPECT_EQ(m.at(n).outcome, want) << n << ": measured " << m.at(n).measured << " -- " << m.at(n).reason << " -- "
+                                     << m.at(n).note;
+  }
+  Truth clean = contrary();
+  clean.v_shape = 0.0;
+  std::vector<RunRecord> rc;
+  for (std::uint64_t s = 211; s <= 216; ++s) rc.push_back(record(s, clean));
+  const auto mc = by_name(make_packed_bed_case()->evaluate(Tier::kCi, rc, published()));
+  EXPECT_EQ(mc.at("packed_bed_coordination.c_final").outcome, Outcome::kNotReproduced)
+      << mc.at("packed_bed_coordination.c_final").reason;
+}
+
+// Two realisations of the paper-like bed: nothing is reproduced by luck, the spanning fractions 2 of 2 are
+// inconclusive (Wilson [0.34, 1]) with the count that would decide them, and 1 of 2 is never a majority.
+TEST(PackedBedCase, TwoRealisationsAreInconclusiveNotReproduced) {
+  const Truth t = paper_like();
+  const auto m = by_name(make_packed_bed_case()->evaluate(Tier::kCi, {record(101, t), record(102, t)}, published()));
+  const Statistic& s30 = m.at("packed_bed_force_chains.spans_30kN");
+  EXPECT_EQ(s30.outcome, Outcome::kInconclusive) << s30.reason;
+  EXPECT_EQ(s30.realisations_needed, 4) << s30.reason;  // 4/(4 + 1.96^2) > 0.5
+  EXPECT_EQ(m.at("packed_bed_force_chains.spans_102kN").outcome, Outcome::kInconclusive);
+}
+
+TEST(PackedBedCase, HalfSpanningIsNotAMajority) {
+  Truth t = paper_like();
+  Truth u = paper_like();
+  u.spans[0] = false;  // the second realisation does not span at 30 kN
+  const auto m = by_name(make_packed_bed_case()->evaluate(Tier::kCi, {record(101, t), record(102, u)}, published()));
+  const Statistic& s = m.at("packed_bed_force_chains.spans_30kN");
+  EXPECT_DOUBLE_EQ(s.measured, 0.5);
+  EXPECT_FALSE(s.pass);
+  EXPECT_NE(s.outcome, Outcome::kReproduced) << s.reason;
+}
+
+// A realisation ended by time.max_time (not by its stop force) is a failed realisation, left out and counted.
+TEST(PackedBedCase, RunStoppedByALimitIsAFailedRealisation) {
+  const Truth t = paper_like();
+  RunRecord limited = record(102, t);
+  limited.status = "max_time";
+  const CaseResult res = make_packed_bed_case()->evaluate(Tier::kCi, {record(101, t), limited}, published());
+  EXPECT_EQ(res.failed_realisations, 1);
+  EXPECT_EQ(realisation_failure(limited), "max_time (ended by a limit, not by the scene's stop)");
+  EXPECT_EQ(realisation_failure(record(101, t)), "");
+}
+
+// The absolute first-fracture load: a bed whose first grain breaks at 18 kN is reproduced; one at 30 kN is not.
+TEST(PackedBedCase, FirstFractureInKiloNewton) {
+  for (const double kn : {18.0, 10.0}) {
+    Truth t = paper_like();
+    t.first_fracture_fraction = kn * 1e3 / kFinalN;
+    std::vector<RunRecord> records;
+    for (std::uint64_t s = 1; s <= 3; ++s) records.push_back(record(s, t));
+    const auto m = by_name(make_packed_bed_case()->evaluate(Tier::kFull, records, published()));
+    const Statistic& s = m.at(kAbsoluteLoad);
+    EXPECT_NEAR(s.measured, kn, 0.2);
+    EXPECT_EQ(s.outcome, kn == 18.0 ? Outcome::kReproduced : Outcome::kNotReproduced) << s.reason;
   }
 }
 
@@ -306,7 +390,10 @@ TEST(PackedBedCase, FailedAndEmptyRecordsFailHonestly) {
   const CaseResult res = make_packed_bed_case()->evaluate(Tier::kCi, {bad, RunRecord{}}, published());
   EXPECT_EQ(res.realisations, 2);
   EXPECT_EQ(res.failed_realisations, 2);
-  for (const Statistic& s : res.statistics) EXPECT_FALSE(s.pass) << s.name;
+  for (const Statistic& s : res.statistics) {
+    EXPECT_FALSE(s.pass) << s.name;
+    if (!is_observation(s.name)) EXPECT_EQ(s.outcome, Outcome::kNotReproduced) << s.name << ": " << s.reason;
+  }
   EXPECT_EQ(res.statistics.size(), kNames.size());
 }
 

@@ -39,7 +39,7 @@ RunRecord make_record(std::uint64_t seed, Area area, Sizes sizes) {
   RunRecord r;
   r.seed = seed;
   r.ok = true;
-  r.status = "stopped_height";
+  r.status = "stop_height";
   r.initial_diameter_m = kD0;
   const double jitter = 1.0 + 0.1 * (gsl_rng_uniform(rng.get()) - 0.5);  // realisations differ a little
   for (int i = 0; i <= 420; ++i) {
@@ -98,11 +98,12 @@ TEST(SingleGrainCase, PaperLikeEnsemblePassesEveryStatistic) {
   const auto res = c->evaluate(Tier::kCi, ensemble(Area::kExponential, Sizes::kLogNormal), published());
   const auto s = by_name(res);
   ASSERT_EQ(s.size(), 4u);
-  for (const auto& [name, st] : s) EXPECT_TRUE(st.pass) << name << " = " << st.measured << " (" << st.note << ")";
-  // A pure exponential on the grid: R^2 of the semi-log line is 1 up to the step-function sampling.
-  EXPECT_GT(s.at("single_grain_fracture_area.exponential_r2").measured, 0.999);
-  EXPECT_NE(s.at("single_grain_fracture_area.exponential_r2").note.find("4 of 4 realisations pass"), std::string::npos)
-      << s.at("single_grain_fracture_area.exponential_r2").note;
+  for (const auto& [name, st] : s)
+    EXPECT_EQ(st.outcome, Outcome::kReproduced) << name << " = " << st.measured << " (" << st.reason << "; " << st.note << ")";
+  // A pure exponential on the grid: far better than a line on the same response A.
+  EXPECT_GT(s.at("single_grain_fracture_area.exp_vs_linear_aic").measured, 10.0);
+  EXPECT_NE(s.at("single_grain_fracture_area.exp_vs_linear_aic").note.find("4 of 4 prefer the exponential"), std::string::npos)
+      << s.at("single_grain_fracture_area.exp_vs_linear_aic").note;
   // gamma is recovered from 4 x 150 fragments per height within 0.1 (the CI tolerance is 0.35).
   EXPECT_NEAR(s.at("single_grain_psd.collapse_gamma").measured, kGamma, 0.1);
   EXPECT_GT(s.at("single_grain_psd.vuong_z").measured, 0.0);
@@ -113,10 +114,43 @@ TEST(SingleGrainCase, PaperLikeEnsemblePassesEveryStatistic) {
 TEST(SingleGrainCase, LinearFractureAreaFailsTheExponentialTest) {
   const auto c = make_single_grain_case();
   const auto s = by_name(c->evaluate(Tier::kCi, ensemble(Area::kLinear, Sizes::kLogNormal), published()));
-  const Statistic& a = s.at("single_grain_fracture_area.exponential_r2");
-  EXPECT_FALSE(a.pass) << a.measured << " " << a.note;
-  EXPECT_NE(a.note.find("0 of 4 realisations pass"), std::string::npos) << a.note;
+  const Statistic& a = s.at("single_grain_fracture_area.exp_vs_linear_aic");
+  EXPECT_EQ(a.outcome, Outcome::kNotReproduced) << a.measured << " " << a.reason;
+  EXPECT_NE(a.note.find("0 of 4 prefer the exponential"), std::string::npos) << a.note;
   EXPECT_TRUE(s.at("single_grain_psd.lognormal_ks_p").pass);  // the sizes are still log-normal
+}
+
+// A plate that stopped at 3 cm never reached the end of the [2.5, 4] cm window: the statistic is missing
+// (not reproduced, with the reason), not fitted on the last A carried across the window.
+TEST(SingleGrainCase, WindowNeverReachedIsMissingNotFlat) {
+  const auto c = make_single_grain_case();
+  auto records = ensemble(Area::kExponential, Sizes::kLogNormal);
+  for (RunRecord& r : records)
+    while (!r.series.empty() && r.series.back().u_z_m > 0.03) r.series.pop_back();
+  const Statistic a = by_name(c->evaluate(Tier::kCi, records, published())).at("single_grain_fracture_area.exp_vs_linear_aic");
+  EXPECT_EQ(a.outcome, Outcome::kNotReproduced);
+  EXPECT_NE(a.reason.find("missing data: window [2.5, 4] cm not reached"), std::string::npos) << a.reason;
+}
+
+// A realisation without the lowest snapshot: the PSD statistics are missing, not computed without it.
+TEST(SingleGrainCase, SnapshotNeverTakenIsMissing) {
+  const auto c = make_single_grain_case();
+  auto records = ensemble(Area::kExponential, Sizes::kLogNormal);
+  records[1].snapshots.pop_back();
+  const auto s = by_name(c->evaluate(Tier::kCi, records, published()));
+  for (const char* n : {"single_grain_psd.collapse_gamma", "single_grain_psd.lognormal_ks_p", "single_grain_psd.vuong_z"}) {
+    EXPECT_EQ(s.at(n).outcome, Outcome::kNotReproduced) << n;
+    EXPECT_NE(s.at(n).reason.find("snapshot never taken"), std::string::npos) << n << ": " << s.at(n).reason;
+  }
+}
+
+// time.max_time ended the run, not the scene's stop height: a failed realisation.
+TEST(SingleGrainCase, RunStoppedByALimitIsFailed) {
+  const auto c = make_single_grain_case();
+  auto records = ensemble(Area::kExponential, Sizes::kLogNormal);
+  records[0].status = "max_time";
+  const auto res = c->evaluate(Tier::kCi, records, published());
+  EXPECT_EQ(res.failed_realisations, 1);
 }
 
 TEST(SingleGrainCase, PowerLawFragmentsFailVuong) {
@@ -125,16 +159,16 @@ TEST(SingleGrainCase, PowerLawFragmentsFailVuong) {
   // 2.45 < 4 puts its volume in the few largest fragments, so the KS test has almost no effective sample.)
   const auto c = make_single_grain_case();
   const auto s = by_name(c->evaluate(Tier::kCi, ensemble(Area::kExponential, Sizes::kPowerLaw), published()));
-  EXPECT_FALSE(s.at("single_grain_psd.vuong_z").pass) << s.at("single_grain_psd.vuong_z").measured;
-  EXPECT_TRUE(s.at("single_grain_fracture_area.exponential_r2").pass);
+  EXPECT_EQ(s.at("single_grain_psd.vuong_z").outcome, Outcome::kNotReproduced) << s.at("single_grain_psd.vuong_z").measured;
+  EXPECT_TRUE(s.at("single_grain_fracture_area.exp_vs_linear_aic").pass);
 }
 
 TEST(SingleGrainCase, TwoSizeFragmentsFailTheLogNormalKs) {
   const auto c = make_single_grain_case();
   const auto s = by_name(c->evaluate(Tier::kCi, ensemble(Area::kExponential, Sizes::kTwoSizes), published()));
   const Statistic& ks = s.at("single_grain_psd.lognormal_ks_p");
-  EXPECT_FALSE(ks.pass) << ks.measured << " " << ks.note;
-  EXPECT_LT(ks.measured, 1e-3);
+  EXPECT_EQ(ks.outcome, Outcome::kNotReproduced) << ks.measured << " " << ks.note;
+  EXPECT_LE(ks.measured, 1.0 / 1000.0);  // no bootstrap replicate is as far: the smallest p of 999
 }
 
 TEST(SingleGrainCase, FailedRealisationsAreCountedAndLeftOut) {
@@ -156,8 +190,11 @@ TEST(SingleGrainCase, FailedRealisationsAreCountedAndLeftOut) {
 TEST(SingleGrainCase, NoRecordsGiveFailuresNotNumbers) {
   const auto c = make_single_grain_case();
   const auto res = c->evaluate(Tier::kCi, {}, published());
+  EXPECT_EQ(res.statistics.size(), 4u);  // shown as missing, not left out
   for (const Statistic& st : res.statistics) {
     EXPECT_FALSE(st.pass) << st.name;
+    EXPECT_EQ(st.outcome, Outcome::kNotReproduced) << st.name;
+    EXPECT_NE(st.reason.find("missing data"), std::string::npos) << st.name << ": " << st.reason;
     EXPECT_FALSE(std::isfinite(st.measured)) << st.name << " = " << st.measured;
   }
 }

@@ -37,7 +37,7 @@ std::vector<RunRecord> records_for(const ValidationCase& c, const Law& law, unsi
     RunRecord r;
     r.seed = s.seed;
     r.ok = true;
-    r.status = "first_break";
+    r.status = "stop_first_break";
     BreakEvent b;
     b.top_force_N = 1e3 * law.force_kN * std::pow(d_cm, law.force_exponent) * gsl_ran_lognormal(rng.get(), 0.0, 0.15);
     b.sigma_zz_Pa = -1e6 * law.stress_MPa * std::pow(d_cm, law.stress_exponent) * gsl_ran_lognormal(rng.get(), 0.0, 0.15);
@@ -73,7 +73,12 @@ TEST(StrengthScalingCase, PaperLawsPassAndAreRecovered) {
   const auto c = make_strength_scaling_case();
   const auto s = by_name(c->evaluate(Tier::kCi, records_for(*c, Law{}), published()));
   ASSERT_EQ(s.size(), 4u);
-  for (const auto& [name, st] : s) EXPECT_TRUE(st.pass) << name << " = " << st.measured;
+  // At 15% scatter and 50 grains the stress prefactor's interval (about +-7%) can reach the +-10% band's
+  // edge: inconclusive is an honest outcome for it, never "not reproduced".
+  for (const auto& [name, st] : s) {
+    if (name == "strength_scaling.stress_prefactor_MPa_cm") EXPECT_NE(st.outcome, Outcome::kNotReproduced) << st.reason;
+    else EXPECT_EQ(st.outcome, Outcome::kReproduced) << name << " = " << st.measured << ": " << st.reason;
+  }
   // 50 points, 15% scatter over a decade: the slope's standard error is ~0.03, the prefactor's ~4%.
   EXPECT_NEAR(s.at("strength_scaling.force_exponent").measured, 1.0, 0.1);
   EXPECT_NEAR(s.at("strength_scaling.stress_exponent").measured, -1.0, 0.1);
@@ -90,16 +95,17 @@ TEST(StrengthScalingCase, ForceGrowingWithTheAreaFailsTheExponent) {
   law.force_exponent = 2.0;  // what a size-independent strength would give
   law.stress_exponent = 0.0;
   const auto s = by_name(c->evaluate(Tier::kCi, records_for(*c, law), published()));
-  EXPECT_FALSE(s.at("strength_scaling.force_exponent").pass);
-  EXPECT_FALSE(s.at("strength_scaling.stress_exponent").pass);
+  EXPECT_EQ(s.at("strength_scaling.force_exponent").outcome, Outcome::kNotReproduced);
+  EXPECT_EQ(s.at("strength_scaling.stress_exponent").outcome, Outcome::kNotReproduced);
 }
 
 TEST(StrengthScalingCase, WeakCriterionFailsTheStressPrefactor) {
   const auto c = make_strength_scaling_case();
   Law law;
-  law.stress_MPa = 80.0;  // 18% below the paper: outside the +-10% tolerance
+  law.stress_MPa = 75.0;  // 23% below the paper: its interval (about +-7%) outside the +-10% band
   const auto s = by_name(c->evaluate(Tier::kCi, records_for(*c, law), published()));
-  EXPECT_FALSE(s.at("strength_scaling.stress_prefactor_MPa_cm").pass) << s.at("strength_scaling.stress_prefactor_MPa_cm").measured;
+  EXPECT_EQ(s.at("strength_scaling.stress_prefactor_MPa_cm").outcome, Outcome::kNotReproduced)
+      << s.at("strength_scaling.stress_prefactor_MPa_cm").reason;
   EXPECT_TRUE(s.at("strength_scaling.stress_exponent").pass);
 }
 
@@ -112,6 +118,8 @@ TEST(StrengthScalingCase, RunsWithoutABreakAreCountedAsFailed) {
   EXPECT_EQ(res.realisations, 50);
   EXPECT_EQ(res.failed_realisations, 2);
   for (const Statistic& st : res.statistics) EXPECT_TRUE(std::isfinite(st.measured)) << st.name;
+  records[2].status = "max_steps";  // ended by time.max_steps, not by the first break
+  EXPECT_EQ(c->evaluate(Tier::kCi, records, published()).failed_realisations, 3);
 }
 
 TEST(StrengthScalingCase, SameRecordsSameBits) {

@@ -30,6 +30,7 @@
 #include "validation/cases/case.h"
 #include "validation/packed_bed_stats.h"
 #include "validation/stats/descriptive.h"
+#include "validation/stats/goodness_of_fit.h"
 
 namespace crush::validation {
 namespace {
@@ -61,18 +62,20 @@ struct Tolerances {
   double ff_load_fraction; // absolute, on F_first / F_final
   double ff_strain;        // absolute, on u_z(first fracture) / h0
   double final_strain;     // absolute
+  double ff_kN;            // absolute, on the first-fracture load in kN
+  double per_grain_rel;    // relative, on fragments per initial grain
 };
 Tolerances tolerances(Tier t) {
   switch (t) {
     // CI: 2 realisations of 40 grains ending at 30 kN, a few hundred fragments in the tail: the checks
     // are that a power law of about the right exponent and an exponential <z> emerge at all.
-    case Tier::kCi: return {0.75, 1.05, 1.0, 0.2, 0.10, 0.05, 0.12};
-    case Tier::kNightly: return {0.4, 0.6, 0.5, 0.1, 0.07, 0.035, 0.08};
+    case Tier::kCi: return {0.75, 1.05, 1.0, 0.2, 0.10, 0.05, 0.12, 3.6, 0.2};
+    case Tier::kNightly: return {0.4, 0.6, 0.5, 0.1, 0.07, 0.035, 0.08, 3.6, 0.2};
     // Full: the paper's scale and ensemble (10 realisations). alpha: the paper's 2.45 lies 0.05 from the
     // established 2.5 and the binning is not given; +-0.2 is 2-4 standard errors of the slope over 8 bins.
-    case Tier::kFull: return {0.2, 0.3, 0.25, 0.05, 0.05, 0.025, 0.05};
+    case Tier::kFull: return {0.2, 0.3, 0.25, 0.05, 0.05, 0.025, 0.05, 3.6, 0.2};
   }
-  return {0.75, 1.05, 1.0, 0.2, 0.10, 0.05, 0.12};
+  return {0.75, 1.05, 1.0, 0.2, 0.10, 0.05, 0.12, 3.6, 0.2};
 }
 
 std::string num(double v, int digits = 4) {
@@ -83,9 +86,16 @@ std::string num(double v, int digits = 4) {
 
 std::string load_key(double kn) { return std::to_string(static_cast<int>(std::lround(kn))) + "kN"; }
 
-Statistic qualitative(const std::string& name, const std::string& figure, const std::string& what, double measured,
-                      stats::Interval ci, bool pass, const std::string& note, double published = 0.0,
-                      double tolerance = 0.0) {
+// A statistic judged against a band [lo, hi] (edges may be infinite, i.e. one-sided, and open) instead of
+// published -+ tolerance; `observation` shows it outside the pass count.
+struct Band {
+  double lo, hi;
+  bool lo_open = false, hi_open = false;
+};
+constexpr double kInf = HUGE_VAL;
+Statistic banded(const std::string& name, const std::string& figure, const std::string& what, double measured,
+                 stats::Interval ci, Band band, const std::string& note, double published = 0.0,
+                 double tolerance = 0.0, bool observation = false) {
   Statistic s;
   s.name = name;
   s.figure = figure;
@@ -95,8 +105,13 @@ Statistic qualitative(const std::string& name, const std::string& figure, const 
   s.tolerance = tolerance;
   s.ci95_lo = ci.lo;
   s.ci95_hi = ci.hi;
-  s.pass = std::isfinite(measured) && pass;
+  s.band_lo = band.lo;
+  s.band_hi = band.hi;
+  s.band_lo_open = band.lo_open;
+  s.band_hi_open = band.hi_open;
+  s.observation = observation;
   s.note = note;
+  judge(s);
   return s;
 }
 
@@ -150,7 +165,7 @@ class PackedBed final : public ValidationCase {
       const RunRecord& r = records[i];
       ++res.realisations;
       res.wall_time_s += r.wall_time_s;
-      if (!r.ok) {
+      if (!realisation_failure(r).empty()) {  // not ok, or stopped by a limit instead of the scene's stop
         ++res.failed_realisations;
         continue;
       }
@@ -185,6 +200,7 @@ class PackedBed final : public ValidationCase {
     anisotropy(slots, res);
     force_chains(slots, pub, load_note, res);
     mechanics(tol, records, usable, mech, f_ref, pub, res);
+    set_realisations(res);
     return res;
   }
 
@@ -244,31 +260,54 @@ class PackedBed final : public ValidationCase {
         se = std::hypot(fin.lsq.se_alpha, f0.se_alpha);
       }
       const double z = stats::normal_two_sided_quantile(0.95);
-      res.statistics.push_back(qualitative(
+      res.statistics.push_back(banded(
           "packed_bed_psd.alpha_increase", fig, "alpha at the final load minus alpha at the earliest fitted load", d,
-          {d - z * se, d + z * se}, d > 0.0,
-          "passes when alpha grows with the load, as the paper finds (no number given); earliest fitted load: " +
+          {d - z * se, d + z * se}, Band{0.0, kInf, true},
+          "reproduced when the whole interval is above 0: alpha grows with the load, as the paper finds (no "
+          "number given); earliest fitted load: " +
               (first >= 0 ? num(kPaperLoadsKN[first]) + " kN (paper-equivalent)" : std::string("none")) +
               "; ci95 treats the two fits as independent"));
     }
-    // Steady state: the distribution changes less between the last two loads than between the first two.
+    // Steady state: the distribution changes less over the last load step than over an equal step earlier.
+    // The paper's loads are 30, 54, 66, 78, 90, 102 kN: 30 -> 54 is twice as long as the others, so the
+    // comparison is 54 -> 66 against 90 -> 102 (both 12 kN, paper-equivalent). Both loads of each pair must be
+    // there; a missing one makes the statistic missing, not a comparison of other steps.
     {
-      std::vector<pb::NormalisedSizes> by_load;
-      for (int k = 0; k < kSlots; ++k)
-        if (sizes[static_cast<std::size_t>(k)].status == stats::Status::kOk)
-          by_load.push_back(sizes[static_cast<std::size_t>(k)]);
-      const pb::SteadyState ss = pb::psd_steady_state(by_load);
-      const bool ok = ss.status == stats::Status::kOk;
+      const int a0 = 1, a1 = 2, b0 = kFinalSlot - 1, b1 = kFinalSlot;  // 54 -> 66, 90 -> 102
+      std::string missing;
+      for (int k : {a0, a1, b0, b1})
+        if (sizes[static_cast<std::size_t>(k)].status != stats::Status::kOk)
+          missing += (missing.empty() ? "no fragment sizes at " : ", ") + num(kPaperLoadsKN[k]) + " kN eq.";
+      double d_first = stats::kNaN, d_last = stats::kNaN, half = stats::kNaN;
       std::string seq;
-      for (double v : ss.ks_distance) seq += (seq.empty() ? "" : ", ") + num(v, 3);
-      res.statistics.push_back(qualitative(
+      if (missing.empty()) {
+        const auto& S = sizes;
+        const stats::KsResult k1 = stats::ks_two_sample(S[a0].x, S[a0].volume_m3, S[a1].x, S[a1].volume_m3);
+        const stats::KsResult k2 = stats::ks_two_sample(S[b0].x, S[b0].volume_m3, S[b1].x, S[b1].volume_m3);
+        if (k1.status != stats::Status::kOk || k2.status != stats::Status::kOk) {
+          missing = "KS distance failed (" + stats::to_string(k1.status) + ", " + stats::to_string(k2.status) + ")";
+        } else {
+          d_first = k1.statistic;
+          d_last = k2.statistic;
+          // Sampling scale of each distance: the 5% critical value 1.358 / sqrt(n_eff) of the two-sample KS
+          // distance (n_eff = n1 n2 / (n1 + n2) with Kish sizes), combined as independent.
+          const double c1 = 1.358 / std::sqrt(k1.effective_n), c2 = 1.358 / std::sqrt(k2.effective_n);
+          half = std::hypot(c1, c2);
+          seq = "D(54->66) = " + num(d_first, 3) + " (n_eff " + num(k1.effective_n, 3) + "), D(90->102) = " +
+                num(d_last, 3) + " (n_eff " + num(k2.effective_n, 3) + ")";
+        }
+      }
+      const double diff = d_last - d_first;
+      Statistic st = banded(
           "packed_bed_psd.steady_state_ks", fig,
-          "KS distance between the volume-weighted d/d_max distributions of the last two loads", ok ? ss.last : stats::kNaN,
-          {ok ? ss.last : stats::kNaN, ok ? ss.last : stats::kNaN}, ok && ss.approaching,
-          "a steady state has distance 0; passes when the last distance is below the first (the tolerance field "
-          "holds the first), i.e. the distribution converges as in Fig. 11(a); successive distances: [" + seq +
-              "], status " + stats::to_string(ss.status),
-          0.0, ok ? ss.first : stats::kNaN));
+          "KS distance over the last 12 kN step minus that over the first 12 kN step (90->102 minus 54->66 kN eq.)",
+          diff, {diff - half, diff + half}, Band{-kInf, 0.0, false, true},
+          "a converging distribution (Fig. 11(a)) changes less over the last step: reproduced when the whole "
+          "interval is below 0; interval: -+ the combined 5% critical values of the two KS distances; " + seq,
+          0.0, stats::kNaN);
+      st.missing = missing;
+      judge(st);
+      res.statistics.push_back(st);
     }
     // Figures: Fig. 11(b) densities, Fig. 11(a) cumulative volume fractions.
     FigureData fb;
@@ -360,13 +399,43 @@ class PackedBed final : public ValidationCase {
         "least squares over " + std::to_string(f_meas.size()) +
             " loads with a fitted c; published slope from the paper's five c(F) (line, R^2 = " + num(lp.r_squared) +
             "); tolerance relative: ci 100% (c must rise, at most at twice the rate), nightly 50%, full 25%"));
-    res.statistics.push_back(qualitative(
-        "packed_bed_coordination.exponential_r2", fig, "R^2 of ln <z> linear in d/d_max on [0.3, 1], final load",
-        fin.status == stats::Status::kOk ? fin.fit.r_squared : stats::kNaN, stats::Interval{},
-        fin.status == stats::Status::kOk && fin.fit.r_squared >= 1.0 - tol.r2,
-        "the paper: 'the graphs can be fitted by exponential functions'; passes when R^2 >= " + num(1.0 - tol.r2) +
-            " (R^2 has no interval here)",
-        1.0, tol.r2));
+    {
+      Statistic st = banded(
+          "packed_bed_coordination.exponential_r2", fig, "R^2 of ln <z> linear in d/d_max on [0.3, 1], final load",
+          fin.status == stats::Status::kOk ? fin.fit.r_squared : stats::kNaN, stats::Interval{},
+          Band{1.0 - tol.r2, 1.0},
+          "the paper: 'the graphs can be fitted by exponential functions'; reproduced when R^2 >= " +
+              num(1.0 - tol.r2) + " (R^2 has no interval here)",
+          1.0, tol.r2);
+      if (fin.status != stats::Status::kOk) st.missing = "no exponential fit at the final load (status " + stats::to_string(fin.status) + ")";
+      judge(st);
+      res.statistics.push_back(st);
+    }
+    // The paper's "<z> up to 25" for the largest grains at 102 kN (Fig. 12(b), Sec. III B): the mean
+    // coordination of the top size bin [0.9, 1] d_max at the final load, interval -+1.96 standard errors.
+    {
+      const double z_pub = published_value(pub, "packed_bed_coordination.max_mean_coordination");
+      std::string missing;
+      double zm = stats::kNaN, se = stats::kNaN;
+      int cnt = 0;
+      if (fin.centre.empty()) missing = "no coordination profile at the final load";
+      else if (fin.centre.back() < 0.9) missing = "no fragment in the top size bin [0.9, 1] d_max at the final load";
+      else {
+        zm = fin.mean_z.back();
+        se = fin.se_z.back();
+        cnt = fin.count.back();
+      }
+      const double zq = stats::normal_two_sided_quantile(0.95);
+      Statistic st = compare("packed_bed_coordination.top_bin_mean_z", fig,
+                             "mean coordination <z> of the top size bin [0.9, 1] d_max, final load", zm,
+                             zm - zq * se, zm + zq * se, z_pub, 5.0,
+                             "the paper: '<z> up to 25' for the largest grains at 102 kN; " + std::to_string(cnt) +
+                                 " fragments in the bin (interval -+1.96 standard errors; none for one fragment); " +
+                                 load_note);
+      st.missing = missing;
+      judge(st);
+      res.statistics.push_back(st);
+    }
     FigureData f12;
     f12.file = "fig12_coordination.png";
     f12.title = "Fig. 12(b): mean coordination against d/d_max";
@@ -440,32 +509,33 @@ class PackedBed final : public ValidationCase {
     const pb::ForceAnisotropy& bf = big[kFinalSlot];
     const std::string first_txt = first >= 0 ? num(kPaperLoadsKN[first]) + " kN eq." : std::string("none");
     const std::string model = "a_n of f_n = f0 [1 + a_n P2(cos phi)], least squares over grain-grain contacts; ";
-    res.statistics.push_back(qualitative(
+    res.statistics.push_back(banded(
         "packed_bed_anisotropy.a_n_all_first", fig, "force anisotropy a_n of all contacts (N1), earliest load",
-        ok(a0) ? a0.a_n : stats::kNaN, a0.ci_a_n, ok(a0) && a0.a_n > 0.0,
-        model + "passes when a_n > 0 (vertical peaks at 0 and 180 degrees at small loads, Fig. 10(a)); load " +
-            first_txt + ", " + std::to_string(a0.contacts) + " contacts"));
+        ok(a0) ? a0.a_n : stats::kNaN, a0.ci_a_n, Band{0.0, kInf, true},
+        model + "a_n > 0 (vertical peaks at 0 and 180 degrees, Fig. 10(a)); an observation, not a test: a "
+        "vertically loaded bed carries its load vertically whatever the model; load " +
+            first_txt + ", " + std::to_string(a0.contacts) + " contacts", 0.0, 0.0, true));
     {
       const double d = ok(a0) && ok(af) ? af.a_n - a0.a_n : stats::kNaN;
       const double se = std::hypot(af.se_a_n, a0.se_a_n);
-      res.statistics.push_back(qualitative(
+      res.statistics.push_back(banded(
           "packed_bed_anisotropy.a_n_all_change", fig, "a_n of N1 at the final load minus a_n at the earliest load", d,
-          {d - z * se, d + z * se}, d < 0.0,
-          model + "passes when N1 becomes less vertical (Fig. 10(d): weight moves to 45-135 and 90 degrees); final " +
+          {d - z * se, d + z * se}, Band{-kInf, 0.0, false, true},
+          model + "reproduced when the whole interval is below 0: N1 becomes less vertical (Fig. 10(d): weight moves to 45-135 and 90 degrees); final " +
               std::to_string(af.contacts) + " contacts; ci95 treats the loads as independent"));
     }
-    res.statistics.push_back(qualitative(
+    res.statistics.push_back(banded(
         "packed_bed_anisotropy.a_n_big_final", fig, "a_n of contacts between grains of < 4 generations (N2), final load",
-        ok(bf) ? bf.a_n : stats::kNaN, bf.ci_a_n, ok(bf) && bf.a_n > 0.0,
-        model + "passes when N2 stays vertical at the final load (a_n > 0), as the paper finds; " +
-            std::to_string(bf.contacts) + " contacts"));
+        ok(bf) ? bf.a_n : stats::kNaN, bf.ci_a_n, Band{0.0, kInf, true},
+        model + "N2 stays vertical at the final load (a_n > 0), as the paper finds; an observation, not a test "
+        "(a vertical load keeps a_n > 0); " + std::to_string(bf.contacts) + " contacts", 0.0, 0.0, true));
     {
       const double d = ok(af) && ok(bf) ? bf.a_n - af.a_n : stats::kNaN;
       const double se = std::hypot(af.se_a_n, bf.se_a_n);
-      res.statistics.push_back(qualitative(
+      res.statistics.push_back(banded(
           "packed_bed_anisotropy.a_n_big_minus_all_final", fig, "a_n of N2 minus a_n of N1, final load", d,
-          {d - z * se, d + z * se}, d > 0.0,
-          "passes when the big grains' network is more vertical than the whole (strong oblique contacts are "
+          {d - z * se, d + z * se}, Band{0.0, kInf, true},
+          "reproduced when the whole interval is above 0: the big grains' network is more vertical than the whole (strong oblique contacts are "
           "with small fragments); N2 is a subset of N1, so the independent-sets ci95 is conservative"));
     }
     FigureData f10;
@@ -516,15 +586,44 @@ class PackedBed final : public ValidationCase {
       pubs.x.push_back(kPaperLoadsKN[k]);
       pubs.y.push_back(p);
       const stats::Interval ci = wilson(spans, n);
-      res.statistics.push_back(compare(
+      // Strict majority: published 1 -> the band (0.5, 1], published 0 -> [0, 0.5); one of two is neither.
+      const Band maj = p >= 0.5 ? Band{kMajority, 1.0, true, false} : Band{0.0, kMajority, false, true};
+      Statistic st = banded(
           "packed_bed_force_chains.spans_" + load_key(kPaperLoadsKN[k]), fig,
           "fraction of realisations whose strong network (f_n > mean, grains of < 4 generations) spans "
           "bottom to top plate at " + num(kPaperLoadsKN[k]) + " kN (paper-equivalent)",
-          frac, ci.lo, ci.hi, p, kMajority,
+          frac, ci, maj,
           std::to_string(spans) + " of " + std::to_string(n) +
-              " span; passes when the majority agrees with the paper (published 1 = spans, 0 = not; the paper "
+              " span; reproduced when the Wilson interval lies in the strict majority agreeing with the paper (published 1 = spans, 0 = not; the paper "
               "shows one realisation); strong: f_n above the mean of all grain-grain contacts (Radjai 1998), "
-              "plates from the wall contact records; ci95: Wilson; " + load_note));
+              "plates from the wall contact records; ci95: Wilson; " + load_note,
+          p, kMajority);
+      if (n == 0) st.missing = "no snapshot at " + num(kPaperLoadsKN[k]) + " kN eq. with a force-chain network";
+      st.realisations = n;
+      judge(st);
+      if (st.outcome == Outcome::kInconclusive && n > 0) {
+        // The Wilson interval does not shrink as 1/sqrt(n) near 0 or 1: the realisations needed are the
+        // fewest m at which the same spanning fraction's interval lies in the band.
+        st.realisations_needed = 0;
+        for (int m = n + 1; m <= 10000; ++m) {
+          const int km = static_cast<int>(std::lround(frac * m));
+          const stats::Interval cm = wilson(km, m);
+          // Decided: the interval inside the band, or entirely outside it.
+          const bool decided = p >= 0.5 ? (cm.lo > kMajority || cm.hi <= kMajority)
+                                        : (cm.hi < kMajority || cm.lo >= kMajority);
+          if (decided) {
+            st.realisations_needed = m;
+            break;
+          }
+        }
+        const std::size_t cut = st.reason.find("; ");
+        st.reason = st.reason.substr(0, cut) +
+                    (st.realisations_needed > 0
+                         ? "; roughly " + std::to_string(st.realisations_needed) + " realisations (now " +
+                               std::to_string(n) + ") would decide it at this fraction (Wilson)"
+                         : "; at this fraction (0.5) more realisations alone do not decide it");
+      }
+      res.statistics.push_back(st);
     }
     FigureData f9;
     f9.file = "fig9_force_chains.png";
@@ -587,6 +686,51 @@ class PackedBed final : public ValidationCase {
             " realisations (the paper: one realisation, u_z ~ 7.6 cm, strain ~ 0.25); the strain depends on how "
             "far fragmentation fills the pores, so the reduced beds scatter; tolerance ci +-0.12, nightly +-0.08, "
             "full +-0.05"));
+    // The paper's absolute numbers (Sec. III B): "first fractured particles at about F = 18 kN", and about
+    // 30 000 fragments from 500 grains at 102 kN. Compared as they are: the reduced beds are smaller, so a
+    // gap here is the bed's size as much as the model (the note says which bed).
+    std::vector<double> ff_kN, per_grain;
+    std::string missing_ff, missing_pg;
+    for (std::size_t i = 0; i < records.size(); ++i) {
+      if (!usable[i] || mech[i].status != stats::Status::kOk) continue;
+      if (mech[i].fractured) ff_kN.push_back(mech[i].first_fracture_load_N / 1e3);
+      else missing_ff += (missing_ff.empty() ? "no fracture in seed " : ", ") + std::to_string(records[i].seed);
+      const RunRecord& r = records[i];
+      const Snapshot* fin_snap = nullptr;
+      for (const Snapshot& sn : r.snapshots)
+        if (sn.tag == "final") fin_snap = &sn;
+      const int g0 = r.series.empty() ? 0 : r.series.front().grains;
+      if (fin_snap && g0 > 0) per_grain.push_back(static_cast<double>(fin_snap->fragments.size()) / g0);
+      else missing_pg += (missing_pg.empty() ? "no final snapshot or initial grain count in seed " : ", ") + std::to_string(r.seed);
+    }
+    if (ff_kN.empty() && missing_ff.empty()) missing_ff = "no usable realisation";
+    if (per_grain.empty() && missing_pg.empty()) missing_pg = "no usable realisation";
+    mean_ci(ff_kN, m, ci);
+    {
+      Statistic st = compare("packed_bed_mechanics.first_fracture_kN", fig, "applied load at the first fracture (kN)", m,
+                             ci.lo, ci.hi, f_first, tol.ff_kN,
+                             "mean over " + std::to_string(ff_kN.size()) +
+                                 " realisations; published 'about F = 18 kN' (Sec. III B, one realisation of 500 grains "
+                                 "in r = 17.5 cm); the reduced beds are narrower, so this compares absolute loads");
+      st.missing = missing_ff;
+      judge(st);
+      res.statistics.push_back(st);
+    }
+    mean_ci(per_grain, m, ci);
+    {
+      const double n0 = published_value(pub, "packed_bed_mechanics.initial_grains");
+      const double nf = published_value(pub, "packed_bed_mechanics.final_fragments");
+      Statistic st = compare("packed_bed_mechanics.fragments_per_grain", fig,
+                             "fragments per initial grain at the final load", m, ci.lo, ci.hi, nf / n0,
+                             tol.per_grain_rel * nf / n0,
+                             "final snapshot's fragments / grains when loading began, mean over " +
+                                 std::to_string(per_grain.size()) +
+                                 " realisations; published about 30 000 fragments from 500 grains at 102 kN "
+                                 "(Sec. III B)");
+      st.missing = missing_pg;
+      judge(st);
+      res.statistics.push_back(st);
+    }
     FigureData f8;
     f8.file = "fig8_load_displacement.png";
     f8.title = "Fig. 8: applied load against strain";

@@ -59,7 +59,7 @@ class StrengthScaling final : public ValidationCase {
       const RunRecord& r = records[i];
       ++res.realisations;
       res.wall_time_s += r.wall_time_s;
-      if (!r.ok || !r.first_break) {
+      if (!realisation_failure(r).empty() || !r.first_break) {  // limit-stopped runs are failed ones
         ++res.failed_realisations;
         continue;
       }
@@ -138,6 +138,7 @@ class StrengthScaling final : public ValidationCase {
     }
     f3.series = {mf, ms, pf, ps};
     res.figures.push_back(f3);
+    set_realisations(res);
     return res;
   }
 };
