@@ -36,6 +36,7 @@
 #include "app/io/ensemble_runner.h"
 #include "app/io/reduction_summary.h"
 #include "app/io/scene_file.h"
+#include "app/io/record_json.h"
 #include "validation/cases/case.h"
 
 namespace {
@@ -58,6 +59,7 @@ struct ValidateOptions {
   std::vector<std::string> only;
   std::vector<std::string> set;                   // --set SCENE:key=value on the tier's scenes
   std::vector<std::string> set_single, set_bed;   // --set-single / --set-bed key=value: single_grain: / packed_bed:
+  std::string records_from;                        // evaluate the records kept in this folder instead of running
   bool no_plots = false;
   bool resume = false;
   std::string reductions = std::string(CRUSHBENCH_DATA_DIR) + "/../benchmarks/results/vm/reductions";
@@ -73,9 +75,81 @@ void flatten(const toml::table& t, const std::string& prefix, Published& out) {
 
 json statistic_json(const Statistic& s) {
   auto num = [](double x) { return std::isfinite(x) ? json(x) : json(nullptr); };
-  return {{"statistic", s.statistic}, {"figure", s.figure},        {"measured", num(s.measured)},
-          {"published", num(s.published)}, {"tolerance", num(s.tolerance)},
-          {"ci95", {num(s.ci95_lo), num(s.ci95_hi)}}, {"pass", s.pass}, {"note", s.note}};
+  auto edge = [](double x) { return std::isnan(x) ? json(nullptr) : (std::isinf(x) ? json(x > 0 ? "inf" : "-inf") : json(x)); };
+  return {{"statistic", s.statistic},
+          {"figure", s.figure},
+          {"measured", num(s.measured)},
+          {"published", num(s.published)},
+          {"tolerance", num(s.tolerance)},
+          {"tolerance_reason", s.tolerance_reason},
+          {"band", {edge(s.band_lo), edge(s.band_hi)}},
+          {"band_open", {s.band_lo_open, s.band_hi_open}},
+          {"ci95", {num(s.ci95_lo), num(s.ci95_hi)}},
+          {"outcome", to_string(s.outcome)},
+          {"reason", s.reason},
+          {"realisations", s.realisations},
+          {"realisations_needed", s.realisations_needed},
+          {"pass", s.pass},
+          {"note", s.note}};
+}
+
+// data/published/tolerances.toml: per tier, per statistic, {tolerance = x, reason = "..."}. A statistic with a
+// tolerance here is judged against published -+ tolerance (its band reset); one with only a reason keeps its
+// case's band (one-sided bands of sign tests, thresholds) and carries the reason.
+struct ToleranceEntry {
+  double tolerance = std::nan("");
+  std::string reason;
+};
+std::map<std::string, ToleranceEntry> read_tolerances(const std::string& path, const std::string& tier) {
+  std::map<std::string, ToleranceEntry> out;
+  const toml::table t = toml::parse_file(path);
+  const toml::table* tt = t[tier].as_table();
+  if (!tt) throw std::runtime_error("no [" + tier + "] table");
+  for (const auto& [k, v] : *tt) {
+    const toml::table* e = v.as_table();
+    if (!e) throw std::runtime_error(std::string(k.str()) + ": expected a table {tolerance, reason}");
+    ToleranceEntry te;
+    if (auto d = (*e)["tolerance"].value<double>()) te.tolerance = *d;
+    if (auto r = (*e)["reason"].value<std::string>()) te.reason = *r;
+    if (te.reason.empty()) throw std::runtime_error(std::string(k.str()) + ": a tolerance needs its reason");
+    out[std::string(k.str())] = te;
+  }
+  return out;
+}
+
+// Every setting of `run` that differs from `paper` (the same case's first realisation built from the full
+// tier's scene, i.e. Table I and the text), with the factor for numbers. Seeds and names are not settings.
+void flatten_json(const json& j, const std::string& prefix, std::map<std::string, json>& out) {
+  if (j.is_object()) {
+    for (const auto& [k, v] : j.items()) flatten_json(v, prefix.empty() ? k : prefix + "." + k, out);
+  } else {
+    out[prefix] = j;
+  }
+}
+json scene_differences(const Scene& run, const Scene& paper) {
+  std::map<std::string, json> a, b;
+  flatten_json(io::scene_to_json(run), "", a);
+  flatten_json(io::scene_to_json(paper), "", b);
+  json out = json::array();
+  for (const auto& [k, v] : a) {
+    if (k == "seed" || k == "name") continue;
+    const auto it = b.find(k);
+    const json pv = it == b.end() ? json(nullptr) : it->second;
+    if (v == pv) continue;
+    json d = {{"key", k}, {"value", v}, {"paper", pv}};
+    if (v.is_number() && pv.is_number() && pv.get<double>() != 0.0) d["factor"] = v.get<double>() / pv.get<double>();
+    out.push_back(d);
+  }
+  // The stop load as a plate stress (what a narrower cylinder keeps or not).
+  const auto stress = [](const Scene& s) {
+    return s.stop.force_N > 0.0 && s.container.cylinder_radius_m > 0.0
+               ? s.stop.force_N / (M_PI * s.container.cylinder_radius_m * s.container.cylinder_radius_m)
+               : std::nan("");
+  };
+  const double sr = stress(run), sp = stress(paper);
+  if (std::isfinite(sr) && std::isfinite(sp) && sr != sp)
+    out.push_back({{"key", "stop load as plate stress (Pa, derived)"}, {"value", sr}, {"paper", sp}, {"factor", sr / sp}});
+  return out;
 }
 
 // The file of base scene `name` for `tier`: <name>.toml (full), <name>_nightly.toml where it exists (nightly),
@@ -124,6 +198,13 @@ int run_validate(const ValidateOptions& o) {
   } catch (const std::exception& e) {
     throw app::UsageError("published values '" + pub_path + "': " + e.what());
   }
+  const std::string tol_path = o.data_dir + "/published/tolerances.toml";
+  std::map<std::string, ToleranceEntry> tolerances;
+  try {
+    tolerances = read_tolerances(tol_path, o.tier);
+  } catch (const std::exception& e) {
+    throw app::UsageError("tolerances '" + tol_path + "': " + e.what());
+  }
   // The selected cases and the base scenes they name, each read from its tier's file (tier_scene_file: the
   // paper's for full; the reduced *_ci.toml, or a *_nightly.toml where one exists, each listing what it
   // changes) with its --set NAME:key=value overrides.
@@ -144,10 +225,12 @@ int run_validate(const ValidateOptions& o) {
   // form does not depend on --case.
   std::map<std::string, std::vector<std::string>> reported;
   for (const std::string& n : every_scene) reported[n] = overrides.count(n) ? overrides.at(n) : std::vector<std::string>{};
-  TierScenes scenes;
+  TierScenes scenes, paper_scenes;  // the tier's, and the full tier's (Table I and the text) for the report
   try {
-    for (const std::string& n : scene_names)
+    for (const std::string& n : scene_names) {
       scenes[n] = io::resolve_scene(tier_scene_file(o.data_dir, n, tier), overrides.at(n), nullptr);
+      paper_scenes[n] = io::resolve_scene(tier_scene_file(o.data_dir, n, Tier::kFull), {}, nullptr);
+    }
   } catch (const std::exception& e) {
     throw app::UsageError(e.what());
   }
@@ -199,7 +282,34 @@ int run_validate(const ValidateOptions& o) {
   eo.on_resumed = [&](std::size_t) { ++resumed; };
   std::vector<RunRecord> all_records;
   std::string why;
-  const io::EnsembleStatus st = io::run_ensemble(mpi, todo, eo, all_records, why);
+  io::EnsembleStatus st = io::EnsembleStatus::kOk;
+  if (!o.records_from.empty()) {
+    // Re-judge kept records (DIR/records of an earlier run) without running: each must have been made from
+    // the same scene (the executable may differ: the simulation is unchanged by a change of statistics).
+    for (std::size_t i = 0; i < todo.size(); ++i) {
+      const std::string path = o.records_from + "/realisation_" + std::to_string(i) + ".json";
+      std::ifstream f(path);
+      std::stringstream text;
+      text << f.rdbuf();
+      const json j = json::parse(text.str(), nullptr, false);
+      RunRecord r;
+      std::string bad;
+      if (!f || !j.is_object() || !j.contains("scene") || !j.contains("record"))
+        throw app::UsageError("--records-from: " + path + ": missing or not a kept record");
+      if (j["scene"] != io::scene_to_toml(todo[i]))
+        throw app::UsageError("--records-from: " + path + ": made from another scene");
+      json rec = j["record"];
+      // Records kept before the solve counters were added lack them; they enter no statistic, only the
+      // report's solve summary, so they read as 0 there.
+      for (const char* key : {"unconverged_steps", "capped_steps", "stalled_steps", "failed_steps", "mean_newton_iterations", "max_residual"})
+        if (rec.is_object() && !rec.contains(key)) rec[key] = 0;
+      if (io::record_from_json(rec, r, bad) != io::RecordJsonStatus::kOk)
+        throw app::UsageError("--records-from: " + path + ": " + bad);
+      all_records.push_back(std::move(r));
+    }
+  } else {
+    st = io::run_ensemble(mpi, todo, eo, all_records, why);
+  }
   if (o.resume)
     std::cerr << "validate: read back " << resumed << " of "
               << io::owned_realisations(todo.size(), mpi.rank(), mpi.size()).size() << " realisations from " << eo.record_dir
@@ -223,7 +333,36 @@ int run_validate(const ValidateOptions& o) {
     const ValidationCase* c = selected[k];
     const std::vector<RunRecord> records(std::make_move_iterator(all_records.begin() + static_cast<std::ptrdiff_t>(first[k])),
                                          std::make_move_iterator(all_records.begin() + static_cast<std::ptrdiff_t>(first[k + 1])));
-    const CaseResult res = c->evaluate(tier, records, published);
+    CaseResult res = c->evaluate(tier, records, published);
+    // Tolerances with their reasons from data/published/tolerances.toml; every statistic judged again.
+    for (Statistic& s : res.statistics) {
+      if (s.realisations == 0) s.realisations = res.realisations - res.failed_realisations;
+      const auto it = tolerances.find(s.name);
+      bool reset = false;
+      if (it != tolerances.end()) {
+        s.tolerance_reason = it->second.reason;
+        if (std::isfinite(it->second.tolerance)) {
+          s.tolerance = it->second.tolerance;
+          reset = true;
+        }
+      } else {
+        s.tolerance_reason = "not in tolerances.toml: the case's own (see the note)";
+      }
+      judge(s, reset);
+    }
+    // Why realisations failed (a limit such as time.max_time, a non-finite state, a build error).
+    json failures = json::object();
+    for (const RunRecord& r : records) {
+      const std::string f = realisation_failure(r);
+      if (!f.empty()) failures[f] = failures.value(f, 0) + 1;
+    }
+    // The scenes against the paper's: this case's first realisation against the same case built from the
+    // full tier's scenes.
+    json differences = json::array();
+    if (first[k] < first[k + 1]) {
+      const std::vector<Scene> paper = c->realisations(Tier::kFull, paper_scenes);
+      if (!paper.empty()) differences = scene_differences(todo[first[k]], paper.front());
+    }
     // How converged the contact solve was over the case's steps (the statistics above rest on it).
     std::int64_t steps = 0, unconverged = 0, capped = 0, stalled = 0, failed = 0;
     double sweeps = 0.0, newton = 0.0, max_residual = 0.0;
@@ -240,6 +379,8 @@ int run_validate(const ValidateOptions& o) {
     const double per_step = 1.0 / static_cast<double>(std::max<std::int64_t>(1, steps));
     runs[c->name()] = {{"realisations", res.realisations},
                        {"failed_realisations", res.failed_realisations},
+                       {"failure_reasons", failures},
+                       {"scene_differences", differences},
                        {"wall_time_s", res.wall_time_s},
                        {"solve", {{"steps", steps},
                                   {"unconverged_steps", unconverged},
@@ -251,7 +392,7 @@ int run_validate(const ValidateOptions& o) {
                                   {"max_residual", max_residual}}}};
     for (const Statistic& s : res.statistics) {
       report["cases"][s.name] = statistic_json(s);
-      all_pass = all_pass && s.pass;
+      if (s.outcome != Outcome::kObservation) all_pass = all_pass && s.pass;
       table.push_back(s);
     }
     for (const FigureData& f : res.figures) {
@@ -260,6 +401,20 @@ int run_validate(const ValidateOptions& o) {
       for (const FigureSeries& s : f.series)
         jf["series"].push_back({{"label", s.label}, {"x", s.x}, {"y", s.y}, {"yerr", s.yerr}, {"style", s.style}});
       figures.push_back(jf);
+    }
+  }
+  if (scenes.count("packed_bed")) {
+    for (Statistic s : cross_case_statistics(table, published, 2.0 * scenes.at("packed_bed").grain.size_m * 100.0)) {
+      s.realisations = runs["packed_bed"]["realisations"].get<int>() - runs["packed_bed"]["failed_realisations"].get<int>();
+      const auto it = tolerances.find(s.name);
+      if (it != tolerances.end()) {
+        s.tolerance_reason = it->second.reason;
+        if (std::isfinite(it->second.tolerance)) s.tolerance = it->second.tolerance;
+      }
+      judge(s, true);
+      report["cases"][s.name] = statistic_json(s);
+      all_pass = all_pass && s.pass;
+      table.push_back(s);
     }
   }
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -280,17 +435,31 @@ int run_validate(const ValidateOptions& o) {
   md << "# crushbench validation report (tier " << o.tier << ")\n\n";
   md << "Published values: Iliev, Wittel & Herrmann, Phys. Rev. E 99, 012904 (2019), from "
      << "`data/published/iliev2019.toml`. Measured values come from the simulations of this run.\n\n";
-  md << "| case | figure | statistic | measured | 95% CI | published | tolerance | pass |\n";
-  md << "| --- | --- | --- | --- | --- | --- | --- | --- |\n";
+  std::map<Outcome, int> counts;
+  for (const Statistic& s : table) ++counts[s.outcome];
+  md << "Outcomes: " << counts[Outcome::kReproduced] << " reproduced, " << counts[Outcome::kNotReproduced]
+     << " not reproduced, " << counts[Outcome::kInconclusive] << " inconclusive; " << counts[Outcome::kObservation]
+     << " observations (shown, not counted). A statistic is reproduced when its value and its whole 95% interval "
+        "lie in the band (published -+ tolerance, or the one-sided band stated), not reproduced when the interval "
+        "lies outside it or its data are missing, inconclusive otherwise.\n\n";
+  md << "| case | figure | statistic | measured | 95% CI | published | band | outcome | realisations needed |\n";
+  md << "| --- | --- | --- | --- | --- | --- | --- | --- | --- |\n";
   md << std::setprecision(4);
   for (const Statistic& s : table) {
     md << "| " << s.name << " | " << s.figure << " | " << s.statistic << " | " << s.measured << " | ";
     if (std::isnan(s.ci95_lo) && std::isnan(s.ci95_hi)) md << "-";  // no interval for this statistic
     else md << "[" << s.ci95_lo << ", " << s.ci95_hi << "]";
-    md << " | " << s.published << " | +-" << s.tolerance << " | " << (s.pass ? "yes" : "**no**") << " |\n";
+    md << " | " << s.published << " | ";
+    if (std::isnan(s.band_lo)) md << "-";
+    else md << (s.band_lo_open ? "(" : "[") << s.band_lo << ", " << s.band_hi << (s.band_hi_open ? ")" : "]");
+    md << " | " << (s.outcome == Outcome::kReproduced ? std::string("reproduced") : "**" + std::string(to_string(s.outcome)) + "**")
+       << " | " << (s.outcome == Outcome::kInconclusive && s.realisations_needed > 0 ? std::to_string(s.realisations_needed) : "-")
+       << " |\n";
   }
-  md << "\nNotes:\n\n";
-  for (const Statistic& s : table) md << "- `" << s.name << "`: " << s.note << "\n";
+  md << "\nOutcomes, tolerances and notes:\n\n";
+  for (const Statistic& s : table)
+    md << "- `" << s.name << "`: **" << to_string(s.outcome) << "**: " << s.reason << ". Tolerance: " << s.tolerance_reason
+       << ". " << s.note << "\n";
   md << "\nRealisations:\n\n";
   for (const auto& [name, r] : runs.items())
     md << "- " << name << ": " << r["realisations"] << " runs (" << r["failed_realisations"] << " failed), "
@@ -299,7 +468,21 @@ int run_validate(const ValidateOptions& o) {
        << r["solve"]["capped_steps"] << " at the cap, " << r["solve"]["stalled_steps"] << " stalled, "
        << r["solve"]["failed_steps"] << " failed), mean " << r["solve"]["mean_gs_iterations"].get<double>()
        << " sweeps and " << r["solve"]["mean_newton_iterations"].get<double>()
-       << " Newton iterations a step, largest error " << r["solve"]["max_residual"].get<double>() << "\n";
+       << " Newton iterations a step, largest error " << r["solve"]["max_residual"].get<double>()
+       << (r["failure_reasons"].empty() ? std::string() : "; failed: " + r["failure_reasons"].dump()) << "\n";
+  md << "\n## The scenes against the paper\n\nEvery setting of each case's first realisation that differs from the "
+        "same case built from the full tier's scenes (data/scenes/<name>.toml: Table I and the text), generated "
+        "from the scene files; factor = this run / paper.\n\n";
+  for (const auto& [name, r] : runs.items()) {
+    md << "- " << name << ":";
+    if (r["scene_differences"].empty()) md << " none";
+    for (const auto& d : r["scene_differences"]) {
+      md << " `" << d["key"].get<std::string>() << "` " << d["value"].dump() << " (paper " << d["paper"].dump();
+      if (d.contains("factor")) md << ", x" << d["factor"].get<double>();
+      md << ");";
+    }
+    md << "\n";
+  }
   md << "\nTotal wall time: " << wall << " s.\n\n";
   const io::ReductionSection reductions = io::reduction_section(o.reductions, o.out);
   md << reductions.markdown;
@@ -342,6 +525,9 @@ const bool registered = crush::app::register_command(
            ->expected(1)
            ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
        sub.add_flag("--no-plots", o->no_plots, "skip the PNG figures");
+       sub.add_option("--records-from", o->records_from,
+                      "judge the records kept in this folder (DIR/records of an earlier run of the same scenes, any "
+                      "executable) instead of running the realisations");
        sub.add_flag("--resume", o->resume,
                     "read back the realisations kept in DIR/records by an earlier (stopped) run of the same scenes "
                     "and the same executable instead of running them again");
