@@ -334,6 +334,10 @@ int run_validate(const ValidateOptions& o) {
     const std::vector<RunRecord> records(std::make_move_iterator(all_records.begin() + static_cast<std::ptrdiff_t>(first[k])),
                                          std::make_move_iterator(all_records.begin() + static_cast<std::ptrdiff_t>(first[k + 1])));
     CaseResult res = c->evaluate(tier, records, published);
+    // The quasi-static check of the cases that load a bed or a grain through its whole crushing.
+    if (c->name() == "packed_bed" || c->name() == "single_grain") {
+      res.statistics.push_back(quasi_static_statistic(c->name(), records, scenes.at(c->name()), c->name() == "single_grain"));
+    }
     // Tolerances with their reasons from data/published/tolerances.toml; every statistic judged again.
     for (Statistic& s : res.statistics) {
       if (s.realisations == 0) s.realisations = res.realisations - res.failed_realisations;

@@ -138,5 +138,32 @@ TEST(CrossCase, FirstFractureOverCriticalForce) {
   EXPECT_TRUE(cross_case_statistics({all[0]}, pub, 5.0).empty());  // strength_scaling not run
 }
 
+// A bed pressed at 1 MPa, d = 5 cm, rho = 2500: I = (u'/h) d sqrt(rho/P) = (u'/h) 0.05 x 0.05. A strain rate
+// of 0.1/s gives I = 2.5e-4 (quasi-static), 10/s gives 2.5e-2 (not).
+TEST(QuasiStatic, InertialNumberAgainstTheGdrMidiBound) {
+  Scene scene;
+  scene.grain.size_m = 0.025;
+  scene.grain.density = 2500.0;
+  scene.container.cylinder_radius_m = 0.1;
+  const double area = M_PI * 0.01;
+  for (const double strain_rate : {0.1, 10.0}) {
+    RunRecord r;
+    r.ok = true;
+    r.status = "stop_force";
+    for (int i = 0; i <= 100; ++i) {
+      TimeRow row;
+      row.t_s = 0.001 * i;
+      row.h_m = 0.2;
+      row.u_z_m = strain_rate * 0.2 * row.t_s;
+      row.top_force_N = 1e6 * area;
+      r.series.push_back(row);
+    }
+    const Statistic s = quasi_static_statistic("bed", {r, r}, scene, false);
+    EXPECT_NEAR(s.measured, strain_rate * 0.05 * 0.05, 1e-9 * strain_rate);
+    EXPECT_EQ(s.outcome, strain_rate < 1.0 ? Outcome::kReproduced : Outcome::kNotReproduced) << s.reason;
+  }
+  EXPECT_EQ(quasi_static_statistic("bed", {}, scene, false).outcome, Outcome::kNotReproduced);
+}
+
 }  // namespace
 }  // namespace crush::validation

@@ -5,6 +5,8 @@
 #include <cstdio>
 #include <stdexcept>
 
+#include "validation/stats/status.h"
+
 namespace crush::validation {
 
 const Scene& scene_named(const TierScenes& scenes, const std::string& name) {
@@ -153,6 +155,57 @@ void set_realisations(CaseResult& res) {
       s.realisations = res.realisations - res.failed_realisations;
       judge(s);
     }
+}
+
+Statistic quasi_static_statistic(const std::string& prefix, const std::vector<RunRecord>& records, const Scene& scene,
+                                 bool over_grain) {
+  Statistic st;
+  st.name = prefix + ".quasi_static_inertial_number";
+  st.figure = "Sec. II (quasi-static loading)";
+  st.statistic = "inertial number I = (du_z/dt / h) d sqrt(rho / P) over the loading: largest 90th percentile";
+  st.published = stats::kNaN;
+  st.tolerance = stats::kNaN;
+  st.ci95_lo = st.ci95_hi = stats::kNaN;
+  st.band_lo = 0.0;
+  st.band_hi = 1e-3;
+  st.band_hi_open = true;
+  const double d = 2.0 * scene.grain.size_m, rho = scene.grain.density;
+  double worst = stats::kNaN, ke_over_w = stats::kNaN;
+  int used = 0;
+  for (const RunRecord& r : records) {
+    if (!realisation_failure(r).empty() || r.series.size() < 3) continue;
+    const double area = over_grain ? M_PI * 0.25 * (r.initial_diameter_m > 0.0 ? r.initial_diameter_m * r.initial_diameter_m : d * d)
+                                   : M_PI * scene.container.cylinder_radius_m * scene.container.cylinder_radius_m;
+    double fmax = 0.0;
+    for (const TimeRow& row : r.series) fmax = std::max(fmax, row.top_force_N);
+    std::vector<double> inertial;
+    double work = 0.0;
+    for (std::size_t i = 1; i < r.series.size(); ++i) {
+      const TimeRow &a0 = r.series[i - 1], &a1 = r.series[i];
+      work += 0.5 * (a0.top_force_N + a1.top_force_N) * (a1.u_z_m - a0.u_z_m);
+      const double dt = a1.t_s - a0.t_s;
+      if (!(dt > 0.0) || !(a1.h_m > 0.0) || a1.top_force_N < 0.1 * fmax || !(a1.top_force_N > 0.0)) continue;
+      const double rate = std::fabs(a1.u_z_m - a0.u_z_m) / dt / a1.h_m;
+      inertial.push_back(rate * d * std::sqrt(rho / (a1.top_force_N / area)));
+    }
+    if (inertial.empty()) continue;
+    std::sort(inertial.begin(), inertial.end());
+    const double p90 = inertial[static_cast<std::size_t>(0.9 * static_cast<double>(inertial.size() - 1))];
+    ++used;
+    if (!(p90 <= worst)) worst = p90;
+    const double ke = r.series.back().kinetic_energy_J / std::max(work, 1e-300);
+    if (!(ke <= ke_over_w)) ke_over_w = ke;
+  }
+  st.measured = worst;
+  st.realisations = used;
+  if (used == 0) st.missing = "no completed realisation with a loading series";
+  st.note = "d = " + fmt(d) + " m, rho = " + fmt(rho) + " kg/m^3, P over " +
+            std::string(over_grain ? "the grain's cross-section" : "the cylinder's cross-section") +
+            ", loading rate " + fmt(scene.loading.rate) + (scene.loading.mode == LoadingMode::kForce ? " N/s" : " m/s") +
+            "; kinetic energy / plate work at the end (largest over the realisations): " + fmt(ke_over_w) +
+            "; " + std::to_string(used) + " realisations";
+  judge(st);
+  return st;
 }
 
 std::string realisation_failure(const RunRecord& r) {

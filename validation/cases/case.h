@@ -116,6 +116,16 @@ std::vector<std::unique_ptr<ValidationCase>> make_cases();
 // else the reason (the record's status).
 std::string realisation_failure(const RunRecord& r);
 
+// The quasi-static check (the paper monitored the kinetic energy "to ensure that the system is in a
+// quasistatic regime"): the inertial number I = (du_z/dt / h) d sqrt(rho / P) over the loading, P the plate
+// force over the cylinder's cross-section (the grain's, d^2 pi / 4, when `over_grain`), d the grains'
+// generating diameter 2 size_m, rho their density, on the rows with at least 10% of the record's largest
+// plate force. Statistic `<prefix>.quasi_static_inertial_number`: the largest over the realisations of
+// each one's 90th percentile; reproduced (quasi-static) below 1e-3 (GDR MiDi, Eur. Phys. J. E 14, 341,
+// 2004). The note gives the kinetic energy over the plate's work at the end.
+Statistic quasi_static_statistic(const std::string& prefix, const std::vector<RunRecord>& records, const Scene& scene,
+                                 bool over_grain);
+
 // Gives every statistic without a realisation count the case's completed realisations and judges it again
 // (called at the end of each case's evaluate, so its needed-realisation estimates are set).
 void set_realisations(CaseResult& res);
