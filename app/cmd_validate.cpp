@@ -1,4 +1,4 @@
-// crushbench validate --tier ci|nightly|full --out DIR: runs the validation cases' realisations, compares
+// crushbench validate --tier smoke|ci|nightly|full --out DIR: runs the validation cases' realisations, compares
 // their statistics with the published numbers (data/published/iliev2019.toml) and writes DIR/report.json,
 // DIR/report.md and the PNG figures (drawn by scripts/plot_report.py from DIR/figures.json). Exits 1 when
 // a statistic fails, 0 when all pass, 2 on bad input.
@@ -37,6 +37,7 @@
 #include "app/io/reduction_summary.h"
 #include "app/io/scene_file.h"
 #include "app/io/record_json.h"
+#include "app/validate_run.h"
 #include "validation/cases/case.h"
 
 namespace {
@@ -51,19 +52,8 @@ using nlohmann::json;
 using namespace crush;
 using namespace crush::validation;
 
-struct ValidateOptions {
-  std::string tier = "ci";
-  std::string out;
-  std::string data_dir = CRUSHBENCH_DATA_DIR;
-  std::string python = CRUSHBENCH_PYTHON_EXE;
-  std::vector<std::string> only;
-  std::vector<std::string> set;                   // --set SCENE:key=value on the tier's scenes
-  std::vector<std::string> set_single, set_bed;   // --set-single / --set-bed key=value: single_grain: / packed_bed:
-  std::string records_from;                        // evaluate the records kept in this folder instead of running
-  bool no_plots = false;
-  bool resume = false;
-  std::string reductions = std::string(CRUSHBENCH_DATA_DIR) + "/../benchmarks/results/vm/reductions";
-};
+using crush::app::ValidateOptions;
+using crush::app::ValidateRun;
 
 void flatten(const toml::table& t, const std::string& prefix, Published& out) {
   for (const auto& [k, v] : t) {
@@ -104,6 +94,10 @@ std::map<std::string, ToleranceEntry> read_tolerances(const std::string& path, c
   std::map<std::string, ToleranceEntry> out;
   const toml::table t = toml::parse_file(path);
   const toml::table* tt = t[tier].as_table();
+  // The smoke tier has no table of its own: it is judged against the ci tier's bands (its intervals, from
+  // fewer realisations, are wider, so most of its statistics come out inconclusive).
+  const bool smoke_on_ci = !tt && tier == "smoke";
+  if (smoke_on_ci) tt = t["ci"].as_table();
   if (!tt) throw std::runtime_error("no [" + tier + "] table");
   for (const auto& [k, v] : *tt) {
     const toml::table* e = v.as_table();
@@ -112,6 +106,7 @@ std::map<std::string, ToleranceEntry> read_tolerances(const std::string& path, c
     if (auto d = (*e)["tolerance"].value<double>()) te.tolerance = *d;
     if (auto r = (*e)["reason"].value<std::string>()) te.reason = *r;
     if (te.reason.empty()) throw std::runtime_error(std::string(k.str()) + ": a tolerance needs its reason");
+    if (smoke_on_ci) te.reason = "smoke tier, judged on the ci tier's band: " + te.reason;
     out[std::string(k.str())] = te;
   }
   return out;
@@ -157,6 +152,7 @@ json scene_differences(const Scene& run, const Scene& paper) {
 std::string tier_scene_file(const std::string& data_dir, const std::string& name, Tier tier) {
   const std::string base = data_dir + "/scenes/" + name;
   if (tier == Tier::kFull) return base + ".toml";
+  if (tier == Tier::kSmoke && fs::exists(base + "_smoke.toml")) return base + "_smoke.toml";
   if (tier == Tier::kNightly && fs::exists(base + "_nightly.toml")) return base + "_nightly.toml";
   return base + "_ci.toml";
 }
@@ -187,9 +183,9 @@ std::map<std::string, std::vector<std::string>> scene_overrides(const ValidateOp
   return out;
 }
 
-int run_validate(const ValidateOptions& o) {
+int run_validate(const ValidateOptions& o, ValidateRun* keep) {
   Tier tier;
-  if (!parse_tier(o.tier, tier)) throw app::UsageError("--tier '" + o.tier + "': must be ci, nightly or full");
+  if (!parse_tier(o.tier, tier)) throw app::UsageError("--tier '" + o.tier + "': must be smoke, ci, nightly or full");
   if (o.out.empty()) throw app::UsageError("--out DIR is required");
   const std::string pub_path = o.data_dir + "/published/iliev2019.toml";
   Published published;
@@ -318,6 +314,8 @@ int run_validate(const ValidateOptions& o) {
   const int ranks = mpi.size();
   mpi.finalize();
   if (!mpi.is_root()) return app::kExitOk;
+  std::vector<RunRecord> all_records_copy;
+  if (keep) all_records_copy = all_records;
 
   json report;
   report["tier"] = o.tier;
@@ -329,8 +327,13 @@ int run_validate(const ValidateOptions& o) {
   json runs = json::object();
   bool all_pass = true;
   std::vector<Statistic> table;
+  std::vector<std::string> not_run;  // selected cases with no realisation at this tier (the bed at smoke)
   for (std::size_t k = 0; k < selected.size(); ++k) {
     const ValidationCase* c = selected[k];
+    if (first[k] == first[k + 1]) {
+      not_run.push_back(c->name());
+      continue;
+    }
     const std::vector<RunRecord> records(std::make_move_iterator(all_records.begin() + static_cast<std::ptrdiff_t>(first[k])),
                                          std::make_move_iterator(all_records.begin() + static_cast<std::ptrdiff_t>(first[k + 1])));
     CaseResult res = c->evaluate(tier, records, published);
@@ -407,7 +410,7 @@ int run_validate(const ValidateOptions& o) {
       figures.push_back(jf);
     }
   }
-  if (scenes.count("packed_bed")) {
+  if (scenes.count("packed_bed") && runs.contains("packed_bed")) {
     for (Statistic s : cross_case_statistics(table, published, 2.0 * scenes.at("packed_bed").grain.size_m * 100.0)) {
       s.realisations = runs["packed_bed"]["realisations"].get<int>() - runs["packed_bed"]["failed_realisations"].get<int>();
       const auto it = tolerances.find(s.name);
@@ -423,6 +426,7 @@ int run_validate(const ValidateOptions& o) {
   }
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   report["runs"] = runs;
+  report["not_run"] = not_run;
   report["wall_time_s"] = wall;
   report["pass"] = all_pass;
 
@@ -446,6 +450,17 @@ int run_validate(const ValidateOptions& o) {
      << " observations (shown, not counted). A statistic is reproduced when its value and its whole 95% interval "
         "lie in the band (published -+ tolerance, or the one-sided band stated), not reproduced when the interval "
         "lies outside it or its data are missing, inconclusive otherwise.\n\n";
+  if (tier == Tier::kSmoke)
+    md << "Smoke tier: a first answer in minutes (the strength scaling at 3 sizes, one single-grain crush to a few dozen "
+          "fragments), judged on the ci tier's bands. Its intervals rest on few realisations (4 grains per size, "
+          "one crush), so they are wide: a statistic near a band's edge comes out inconclusive, and the windows the "
+          "short crush does not reach (Fig. 5's u_z up to 4 cm) are reported as missing. A first look, not a "
+          "verdict on the model: run the ci tier for the answer.\n\n";
+  if (!not_run.empty()) {
+    md << "Not run at this tier:";
+    for (const std::string& n : not_run) md << " " << n;
+    md << " (no realisations; no statistics).\n\n";
+  }
   md << "| case | figure | statistic | measured | 95% CI | published | band | outcome | realisations needed |\n";
   md << "| --- | --- | --- | --- | --- | --- | --- | --- | --- |\n";
   md << std::setprecision(4);
@@ -495,14 +510,24 @@ int run_validate(const ValidateOptions& o) {
   for (const std::string& p : pngs) md << "![" << p << "](" << p << ")\n\n";
   write_or_throw(o.out + "/report.md", md.str());
   write_or_throw(o.out + "/report.json", report.dump(2));
-  std::cout << md.str();
+  if (o.print_report) std::cout << md.str();
+  if (keep) {
+    keep->cases.clear();
+    for (const ValidationCase* c : selected) keep->cases.push_back(c->name());
+    keep->first = first;
+    keep->todo = todo;
+    keep->records = all_records_copy;
+    keep->tier = tier;
+    keep->published = published;
+    keep->wall_s = wall;
+  }
   return all_pass ? app::kExitOk : app::kExitFailure;
 }
 
 // Bad input is found before MPI starts, identically on every rank: only rank 0 reports it.
 int run_validate_once(const ValidateOptions& o) {
   try {
-    return run_validate(o);
+    return run_validate(o, nullptr);
   } catch (const app::UsageError&) {
     if (io::launcher_rank() != 0) return app::kExitUsage;
     throw;
@@ -513,7 +538,7 @@ const bool registered = crush::app::register_command(
     {"validate", "Run the validation cases of a tier and write a report against the published numbers",
      [](CLI::App& sub) {
        auto o = std::make_shared<ValidateOptions>();
-       sub.add_option("--tier", o->tier, "ci, nightly or full");
+       sub.add_option("--tier", o->tier, "smoke, ci, nightly or full");
        sub.add_option("--out", o->out, "output folder for report.json, report.md and figures")->required();
        sub.add_option("--data", o->data_dir, "the data/ folder (scenes, published values)");
        sub.add_option("--case", o->only, "run only these cases (repeatable)");
@@ -542,3 +567,5 @@ const bool registered = crush::app::register_command(
      }});
 
 }  // namespace
+
+int crush::app::run_validation(const ValidateOptions& o, ValidateRun* keep) { return run_validate(o, keep); }

@@ -20,6 +20,7 @@ const char* to_string(Tier t) {
     case Tier::kCi: return "ci";
     case Tier::kNightly: return "nightly";
     case Tier::kFull: return "full";
+    case Tier::kSmoke: return "smoke";
   }
   return "unknown";
 }
@@ -28,6 +29,7 @@ bool parse_tier(const std::string& s, Tier& t) {
   if (s == "ci") t = Tier::kCi;
   else if (s == "nightly") t = Tier::kNightly;
   else if (s == "full") t = Tier::kFull;
+  else if (s == "smoke") t = Tier::kSmoke;
   else return false;
   return true;
 }

@@ -18,7 +18,9 @@
 
 namespace crush::validation {
 
-enum class Tier { kCi = 0, kNightly, kFull };
+// kSmoke (issue 15): a first answer in minutes (strength scaling at 3 sizes, one single-grain crush to a few
+// dozen fragments, no packed bed); its statistics are mostly inconclusive by design.
+enum class Tier { kCi = 0, kNightly, kFull, kSmoke };
 const char* to_string(Tier t);
 bool parse_tier(const std::string& s, Tier& t);
 

@@ -51,7 +51,11 @@ constexpr std::uint64_t kSeedBase = 3000;
 // published 1 (spans) or 0 (does not): the majority of realisations agrees with the paper. Probability.
 constexpr double kMajority = 0.5;
 
-int realisation_count(Tier t) { return t == Tier::kCi ? 2 : (t == Tier::kNightly ? 5 : 10); }
+// The smoke tier does not run the bed (reported as not run).
+int realisation_count(Tier t) {
+  if (t == Tier::kSmoke) return 0;
+  return t == Tier::kCi ? 2 : (t == Tier::kNightly ? 5 : 10);
+}
 
 // Tolerances per tier and their reasons (stated again in each statistic's note).
 struct Tolerances {
@@ -74,6 +78,7 @@ Tolerances tolerances(Tier t) {
     // Full: the paper's scale and ensemble (10 realisations). alpha: the paper's 2.45 lies 0.05 from the
     // established 2.5 and the binning is not given; +-0.2 is 2-4 standard errors of the slope over 8 bins.
     case Tier::kFull: return {0.2, 0.3, 0.25, 0.05, 0.05, 0.025, 0.05, 3.6, 0.2};
+    case Tier::kSmoke: break;  // the bed is not run at this tier
   }
   return {0.75, 1.05, 1.0, 0.2, 0.10, 0.05, 0.12, 3.6, 0.2};
 }

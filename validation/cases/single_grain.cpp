@@ -23,7 +23,11 @@
 namespace crush::validation {
 namespace {
 
-int realisation_count(Tier t) { return t == Tier::kCi ? 4 : (t == Tier::kNightly ? 20 : 90); }
+// Smoke: one crush (data/scenes/single_grain_smoke.toml) to a few dozen fragments.
+int realisation_count(Tier t) {
+  if (t == Tier::kSmoke) return 1;
+  return t == Tier::kCi ? 4 : (t == Tier::kNightly ? 20 : 90);
+}
 
 class SingleGrain final : public ValidationCase {
  public:

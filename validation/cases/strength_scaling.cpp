@@ -22,16 +22,23 @@ class StrengthScaling final : public ValidationCase {
   std::string name() const override { return "strength_scaling"; }
   std::vector<std::string> scenes() const override { return {"single_grain"}; }
 
-  static std::vector<double> radii() {
-    // Five generating radii, geometric over a decade of diameter (1 to 10 cm).
+  static std::vector<double> radii(Tier t) {
+    // Five generating radii, geometric over a decade of diameter (1 to 10 cm); the smoke tier keeps the
+    // ends and the middle (3 sizes over the same decade).
+    if (t == Tier::kSmoke) return {0.005, 0.005 * std::pow(10.0, 0.5), 0.05};
     return {0.005, 0.005 * std::pow(10.0, 0.25), 0.005 * std::pow(10.0, 0.5), 0.005 * std::pow(10.0, 0.75), 0.05};
   }
-  static int per_size(Tier t) { return t == Tier::kCi ? 10 : (t == Tier::kNightly ? 20 : 10); }
+  static int per_size(Tier t) {
+    if (t == Tier::kSmoke) return kSmokePerSize;
+    return t == Tier::kCi ? 10 : (t == Tier::kNightly ? 20 : 10);
+  }
+  // Smoke: grains per size, so that the tier answers in minutes (its intervals are wide by design).
+  static constexpr int kSmokePerSize = 4;
 
   std::vector<Scene> realisations(Tier tier, const TierScenes& scenes) const override {
     std::vector<Scene> out;
     int k = 0;
-    for (double r : radii())
+    for (double r : radii(tier))
       for (int i = 0; i < per_size(tier); ++i) {
         Scene s = scene_named(scenes, "single_grain");
         s.name = "strength_r" + std::to_string(r);
@@ -53,7 +60,7 @@ class StrengthScaling final : public ValidationCase {
     res.name = name();
     std::map<double, std::vector<std::pair<double, double>>> by_d;  // d_cm -> (F_kN, sigma_MPa)
     std::vector<double> all_d, all_f, all_s;
-    const auto rs = radii();
+    const auto rs = radii(tier);
     const int n = per_size(tier);
     for (std::size_t i = 0; i < records.size(); ++i) {
       const RunRecord& r = records[i];
@@ -84,7 +91,7 @@ class StrengthScaling final : public ValidationCase {
     // at the particle friction 0.3 that the plates use (docs/model.md), 97.9 with frictionless plates (the
     // paper gives no plate friction). The force prefactor depends on
     // the vertex count (docs/model.md), so its tolerance is wide (+-50%) and it is reported, not trusted.
-    const double slope_tol = tier == Tier::kCi ? 0.1 : 0.05;
+    const double slope_tol = (tier == Tier::kCi || tier == Tier::kSmoke) ? 0.1 : 0.05;
     res.statistics.push_back(compare("strength_scaling.force_exponent", fig, "slope of log F_c against log d",
                                      ff.exponent, ff.ci_exponent.lo, ff.ci_exponent.hi,
                                      published_value(pub, "strength_scaling.force_exponent"), slope_tol,
