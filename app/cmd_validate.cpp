@@ -22,6 +22,7 @@
 #include <iostream>
 #include <map>
 #include <memory>
+#include <optional>
 #include <sstream>
 #include <unistd.h>
 #include <algorithm>
@@ -238,7 +239,9 @@ int run_validate(const ValidateOptions& o, ValidateRun* keep) {
     throw app::UsageError(std::string("--reductions: ") + e.what());
   }
   // Only rank 0 touches DIR; every rank learns whether it could, so all stop together.
-  io::MpiSession mpi;
+  std::optional<io::MpiSession> own_session;
+  if (!o.session) own_session.emplace();
+  io::MpiSession& mpi = o.session ? *o.session : *own_session;
   std::error_code dir_error;
   // DIR/records keeps every finished realisation (a stopped run keeps them; --resume reads them back).
   if (mpi.is_root()) fs::create_directories(o.out + "/records", dir_error);

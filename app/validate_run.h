@@ -10,6 +10,10 @@
 #include "validation/cases/case.h"
 #include "validation/ensemble.h"
 
+namespace crush::io {
+class MpiSession;
+}
+
 namespace crush::app {
 
 struct ValidateOptions {
@@ -24,6 +28,7 @@ struct ValidateOptions {
   bool no_plots = false;
   bool resume = false;
   bool print_report = true;                        // report.md on stdout
+  io::MpiSession* session = nullptr;               // the process's session (one per process); null: its own
   std::string reductions = std::string(CRUSHBENCH_DATA_DIR) + "/../benchmarks/results/vm/reductions";
 };
 
