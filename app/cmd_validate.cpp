@@ -63,6 +63,7 @@ struct ValidateOptions {
   bool no_plots = false;
   bool resume = false;
   std::string reductions = std::string(CRUSHBENCH_DATA_DIR) + "/../benchmarks/results/vm/reductions";
+  bool reductions_given = false;  // --reductions on the command line (then the folder must exist)
 };
 
 void flatten(const toml::table& t, const std::string& prefix, Published& out) {
@@ -214,6 +215,17 @@ int run_validate(const ValidateOptions& o) {
     for (const std::string& n : c.scenes())
       if (std::find(to.begin(), to.end(), n) == to.end()) to.push_back(n);
   };
+  // Every --case names a case (a misspelt one would otherwise select nothing and pass with no cases).
+  {
+    std::vector<std::string> valid;
+    for (const auto& c : make_cases()) valid.push_back(c->name());
+    for (const std::string& n : o.only)
+      if (std::find(valid.begin(), valid.end(), n) == valid.end()) {
+        std::string list;
+        for (const std::string& v : valid) list += (list.empty() ? "" : ", ") + v;
+        throw app::UsageError("--case '" + n + "': no such case (cases: " + list + ")");
+      }
+  }
   for (auto& c : make_cases()) {
     add_names(every_scene, *c);
     if (!o.only.empty() && std::find(o.only.begin(), o.only.end(), c->name()) == o.only.end()) continue;
@@ -236,6 +248,12 @@ int run_validate(const ValidateOptions& o) {
   }
   // The kept reduction sweeps are read (and checked) before anything runs, so a broken file costs no
   // simulation time.
+  // A --reductions folder given on the command line must exist (the default may be absent: no section).
+  if (o.reductions_given) {
+    std::error_code ec;
+    if (!fs::is_directory(o.reductions, ec))
+      throw app::UsageError("--reductions '" + o.reductions + "': no such folder");
+  }
   try {
     (void)io::reduction_section(o.reductions, "");
   } catch (const std::exception& e) {
@@ -535,10 +553,13 @@ const bool registered = crush::app::register_command(
        sub.add_flag("--resume", o->resume,
                     "read back the realisations kept in DIR/records by an earlier (stopped) run of the same scenes "
                     "and the same executable instead of running them again");
-       sub.add_option("--reductions", o->reductions,
+       CLI::Option* reductions = sub.add_option("--reductions", o->reductions,
                       "folder of kept reduction sweeps (reductions_*.json) summarised in the report; default "
                       "benchmarks/results/vm/reductions");
-       return [o]() { return run_validate_once(*o); };
+       return [o, reductions]() {
+         o->reductions_given = reductions->count() > 0;
+         return run_validate_once(*o);
+       };
      }});
 
 }  // namespace
