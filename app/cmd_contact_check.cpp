@@ -231,7 +231,7 @@ const bool registered = crush::app::register_command(
      [](CLI::App& sub) {
        auto o = std::make_shared<ContactCheckOptions>();
        sub.add_option("--pairs", o->pairs, "pairs per case (>= 1)")->check(CLI::Range(1, 1000000));
-       sub.add_option("--seed", o->seed, "random seed");
+       sub.add_option("--seed", o->seed, "random seed")->check(crush::app::seed_range());
        sub.add_option("--vertices", o->vertices, "vertices of each random grain (>= 4)")
            ->check(CLI::Range(4, 100000));
        sub.add_option("--half-axes", o->half_axes, "ellipsoid half-axes a,b,c")->delimiter(',')->expected(3);

@@ -263,7 +263,7 @@ const bool registered = crush::app::register_command(
        auto o = std::make_shared<StabilityOptions>();
        sub.add_option("--pairs", o->pairs, "pairs per cell (>= 1; default 40: about 10 s on 2 cores)")
            ->check(CLI::Range(1, 100000));
-       sub.add_option("--seed", o->seed, "random seed")->capture_default_str();
+       sub.add_option("--seed", o->seed, "random seed")->capture_default_str()->check(crush::app::seed_range());
        sub.add_option("--vertices", o->vertices, "vertices of each random grain (>= 4)")
            ->check(CLI::Range(4, 100000))
            ->capture_default_str();

@@ -109,8 +109,10 @@ int run_ensemble_command(const EnsembleCliOptions& o) {
     throw UsageError(e.what());
   }
   const auto n = static_cast<std::uint64_t>(o.realizations);
-  if (base.seed > std::numeric_limits<std::uint64_t>::max() - (n - 1))
-    throw UsageError("seed " + std::to_string(base.seed) + " + " + std::to_string(n - 1) + " overflows 64 bits");
+  // Every realisation seed S + k stays in the one seed range (so `run --seed` can take each of them).
+  if (base.seed > crush::app::kMaxSeed - (n - 1))
+    throw UsageError("seed " + std::to_string(base.seed) + " + " + std::to_string(n - 1) + " (the last realisation) is above " +
+                     std::to_string(crush::app::kMaxSeed) + " (seeds are integers in [0, 2^63-1])");
   std::vector<crush::Scene> scenes(static_cast<std::size_t>(n), base);
   for (std::size_t k = 0; k < scenes.size(); ++k) scenes[k].seed = base.seed + k;
 
@@ -170,7 +172,7 @@ const bool registered = crush::app::register_command(
            ->expected(1)
            ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
        sub.add_option("--seed", o->seed, "seed S of realisation 0 (realisation k: S + k); default the scene's seed")
-           ->check(CLI::Range(std::int64_t{0}, std::numeric_limits<std::int64_t>::max()));
+           ->check(crush::app::seed_range());
        sub.add_option("--series-every", o->series_every, "loading steps between time-series rows")
            ->check(CLI::Range(1, std::numeric_limits<int>::max()));
        sub.add_flag("--quiet", o->quiet, "no progress line");

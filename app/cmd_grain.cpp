@@ -83,7 +83,7 @@ const bool registered = crush::app::register_command(
        auto o = std::make_shared<GrainOptions>();
        sub.add_option("--vertices", o->vertices, "number of points on the ellipsoid (>= 4)")
            ->check(CLI::Range(4, 100000));
-       sub.add_option("--seed", o->seed, "random seed");
+       sub.add_option("--seed", o->seed, "random seed")->check(crush::app::seed_range());
        sub.add_option("--half-axes", o->half_axes, "ellipsoid half-axes a,b,c")->delimiter(',')->expected(3);
        sub.add_flag("--json", o->json, "print JSON");
        return [o]() { return run_grain(*o); };

@@ -53,8 +53,7 @@ const bool registered = crush::app::register_command(
        sub.add_option("--set", o->run.overrides, "override a scene key: key=value (value a TOML literal or a word)")
            ->expected(1)
            ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
-       sub.add_option("--seed", o->seed, "random seed (overrides the scene's seed)")
-           ->check(CLI::Range(std::int64_t{0}, std::numeric_limits<std::int64_t>::max()));
+       sub.add_option("--seed", o->seed, "random seed (overrides the scene's seed)")->check(crush::app::seed_range());
        sub.add_option("--resume", o->run.resume_dir, "continue the run in DIR from DIR/checkpoint.bin");
        sub.add_flag("--quiet", o->run.quiet, "no progress line");
        return [o]() { return run_run(*o); };

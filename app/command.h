@@ -2,6 +2,7 @@
 // so adding a subcommand touches no other file.
 #pragma once
 
+#include <cstdint>
 #include <functional>
 #include <string>
 #include <vector>
@@ -19,6 +20,23 @@ inline constexpr int kExitUsage = 2;      // bad flags, bad scene keys or values
 struct UsageError : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
+
+// One seed range everywhere: the scene key `seed`, `--seed` of run, ensemble, grain, contact-check and
+// contact-stability, and every realisation seed an ensemble assigns (S + k) are integers in [0, 2^63 - 1].
+// A value outside it is refused (exit 2), never clamped or wrapped.
+inline constexpr std::uint64_t kMaxSeed = 9223372036854775807ULL;
+
+// CLI11 check of a --seed value on its text, before any conversion: decimal digits only, at most kMaxSeed.
+inline CLI::Validator seed_range() {
+  return CLI::Validator(
+      [](std::string& text) -> std::string {
+        bool ok = !text.empty() && text.size() <= 19;
+        for (char c : text) ok = ok && c >= '0' && c <= '9';
+        if (ok && std::stoull(text) > kMaxSeed) ok = false;
+        return ok ? std::string() : "'" + text + "': a seed is an integer in [0, " + std::to_string(kMaxSeed) + "]";
+      },
+      "SEED in [0, 2^63-1]");
+}
 
 struct CommandSpec {
   std::string name;
