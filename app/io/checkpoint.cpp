@@ -1,8 +1,11 @@
 #include "app/io/checkpoint.h"
 
+#include <algorithm>
+#include <cmath>
 #include <cstring>
 #include <memory>
 #include <type_traits>
+#include <utility>
 
 #include "solver/common/fnv1a.h"
 
@@ -319,6 +322,75 @@ void get_warm(Reader& r, World::WarmStartState& ws) {
   }
 }
 
+bool finite(double x) { return std::isfinite(x); }
+bool finite(const Vec3& v) { return v.allFinite(); }
+
+// The decoded state checked as strictly as a scene file: a checkpoint whose contents were changed and
+// whose checksum was recomputed must not give a "complete" run from NaN positions, nor hang on replaying
+// 2^62 RNG draws. Returns the first field out of range (empty: all in range). Scalars of the run state
+// that may be infinite in a valid run (a plate that is off) are only refused as NaN; every body's mass
+// properties, pose, velocities and vertices must be finite, and its masses and sizes positive.
+std::string state_out_of_range(const Checkpoint& c) {
+  const auto num = [](double x) { return std::to_string(x); };
+  const Simulation::State& s = c.sim;
+  const World::State& w = c.world;
+  if (!finite(w.time) || w.time < 0.0) return "world.time = " + num(w.time) + " (finite, >= 0)";
+  if (w.steps < 0) return "world.steps = " + std::to_string(w.steps) + " (>= 0)";
+  if (w.next_id < 0 || static_cast<std::uint64_t>(w.next_id) > kMaxCount)
+    return "world.next_id = " + std::to_string(w.next_id) + " (0 to 2^32)";
+  for (const auto& [name, x] : {std::pair<const char*, double>{"world.top_z", w.top_z}, {"world.top_v", w.top_v},
+                                {"world.top_target_z", w.top_target_z}, {"sim.fracture_area", s.fracture_area},
+                                {"sim.load_start_time", s.load_start_time},
+                                {"sim.plate_start_height", s.plate_start_height},
+                                {"sim.last_top_force", s.last_top_force}})
+    if (std::isnan(x)) return std::string(name) + " is NaN";
+  if (!(s.fracture_area >= 0.0)) return "sim.fracture_area = " + num(s.fracture_area) + " (>= 0)";
+  if (s.loading_steps < 0 || s.loading_steps > w.steps)
+    return "sim.loading_steps = " + std::to_string(s.loading_steps) + " (0 to world.steps " + std::to_string(w.steps) + ")";
+  if (s.settled_steps < 0) return "sim.settled_steps = " + std::to_string(s.settled_steps) + " (>= 0)";
+  // The breakage stream draws once per grain state (a redraw has probability 2^-53): allow 64 per body id
+  // ever given per step taken, far above any real run and far below what would hang the replay.
+  const long double draw_bound = 64.0L * (static_cast<long double>(w.next_id) + 1.0L) * (static_cast<long double>(w.steps) + 1.0L);
+  if (static_cast<long double>(s.rng_state_draws) > std::min(draw_bound, static_cast<long double>(std::uint64_t{1} << 36)))
+    return "sim.rng_state_draws = " + std::to_string(s.rng_state_draws) + " (more than 64 per body and step)";
+  for (const Body& b : c.bodies) {
+    const std::string at = "body " + std::to_string(b.id);
+    if (b.id < 0 || b.id >= w.next_id) return at + ": id outside 0 to world.next_id " + std::to_string(w.next_id);
+    if (b.generation < 0) return at + ": generation " + std::to_string(b.generation) + " (>= 0)";
+    if (!finite(b.mass) || b.mass <= 0.0) return at + ": mass = " + num(b.mass) + " (finite, > 0)";
+    if (!finite(b.volume) || b.volume <= 0.0) return at + ": volume = " + num(b.volume) + " (finite, > 0)";
+    if (!finite(b.inertia) || !(b.inertia.minCoeff() > 0.0)) return at + ": inertia not finite and positive";
+    if (!finite(b.diameter) || b.diameter <= 0.0 || !finite(b.radius) || b.radius <= 0.0)
+      return at + ": diameter or radius not finite and positive";
+    const Quat& q = b.pose.rotation;
+    if (!std::isfinite(q.norm()) || std::abs(q.norm() - 1.0) > 1e-6) return at + ": rotation not a unit quaternion";
+    if (!finite(b.pose.translation)) return at + ": position not finite";
+    if (!finite(b.velocity) || !finite(b.angular_velocity)) return at + ": velocity not finite";
+    if (b.pf_sample && !finite(*b.pf_sample)) return at + ": pf_sample not finite";
+    for (const Vec3& v : b.shape->vertices())
+      if (!finite(v)) return at + ": shape vertex not finite";
+  }
+  for (const BreakEvent& e : c.events)
+    if (!finite(e.time_s) || e.time_s < 0.0 || e.step < 0 || e.step > w.steps || e.parent_id < 0 ||
+        e.parent_id >= w.next_id || e.generation < 0)
+      return "break event of body " + std::to_string(e.parent_id) + " at step " + std::to_string(e.step) +
+             ": time, step, body or generation out of range";
+  for (const auto& m : c.warm.impulses)
+    if (!finite(m.point_in_b) || !finite(m.impulse_world)) return "warm.impulses not finite";
+  const RunnerState& rs = c.runner;
+  if (rs.timeseries_rows < 0) return "runner.timeseries_rows = " + std::to_string(rs.timeseries_rows) + " (>= 0)";
+  if (rs.loop.last_row_step > w.steps) return "loop.last_row_step after world.steps";
+  for (const PvdEntry& e : rs.vtk_frames)
+    if (e.frame < 0 || !finite(e.time_s)) return "runner.vtk_frames out of range";
+  const StepCounters& k = rs.loop.counters;
+  for (std::int64_t x : {k.steps, k.total_gs_iterations, k.max_gs_iterations, k.unconverged_steps, k.capped_steps,
+                         k.stalled_steps, k.failed_steps, k.total_newton_iterations, k.total_contacts,
+                         k.contact_failures, k.removed_grains})
+    if (x < 0) return "counters: a negative count";
+  if (!finite(rs.wall_time_s) || rs.wall_time_s < 0.0) return "runner.wall_time_s = " + num(rs.wall_time_s) + " (finite, >= 0)";
+  return {};
+}
+
 }  // namespace
 
 std::string encode_checkpoint(const Checkpoint& c) {
@@ -466,6 +538,11 @@ CheckpointStatus decode_checkpoint(const std::string& bytes, Checkpoint& out, st
     rs.wall_time_s = r.get<double>("runner.wall_time_s");
     if (r.position() != payload_end - header) {
       why = "trailing bytes after the contents";
+      return CheckpointStatus::kCorrupt;
+    }
+    const std::string bad = state_out_of_range(c);
+    if (!bad.empty()) {
+      why = "state out of range: " + bad;
       return CheckpointStatus::kCorrupt;
     }
   } catch (const ReadFailure& f) {
