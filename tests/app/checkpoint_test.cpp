@@ -29,9 +29,11 @@ Checkpoint sample() {
   c.sim.load_start_time = 0.1 + 0.2;
   c.sim.plate_start_height = 0.05;
   c.sim.last_top_force = -0.0;
-  c.sim.loading_steps = 12345;
+  // In range for the state check on load (loading steps at most world.steps, draws at most 64 per body
+  // id and step), with bits in every byte of the draw count.
+  c.sim.loading_steps = 345;
   c.sim.settled_steps = 17;
-  c.sim.rng_state_draws = 0xfedcba9876543210ULL;
+  c.sim.rng_state_draws = 0x6543dULL;
   c.world.time = 0.7;
   c.world.steps = 777;
   c.world.top_z = 0.049;
