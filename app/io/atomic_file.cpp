@@ -26,7 +26,10 @@ const char* to_string(IoStatus s) {
 IoStatus write_file_atomic(const std::string& path, const std::string& data, Durability d) {
   // The pid in the name keeps two processes writing into one folder from sharing a temporary file.
   const std::string tmp = path + ".tmp." + std::to_string(::getpid());
-  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  // A file or link left at the temporary name (a killed process of the same pid) is removed first, and the
+  // temporary is created anew without following links, so no other file is ever written through it.
+  ::unlink(tmp.c_str());
+  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, 0644);
   if (fd < 0) return IoStatus::kOpenFailed;
   std::size_t done = 0;
   while (done < data.size()) {

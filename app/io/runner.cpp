@@ -1,14 +1,17 @@
 #include "app/io/runner.h"
 
+#include <signal.h>
 #include <unistd.h>
 
 #include <algorithm>
 #include <atomic>
+#include <cerrno>
 #include <chrono>
 #include <cstdio>
 #include <csignal>
 #include <cstring>
 #include <filesystem>
+#include <regex>
 #include <iostream>
 #include <memory>
 #include <thread>
@@ -26,6 +29,49 @@ namespace crush::io {
 namespace {
 
 namespace fs = std::filesystem;
+
+// Temporary files of write_file_atomic ("<name>.tmp.<pid>") left by a process that was killed (kill -9)
+// in `dir` and its vtk/ and fclib/: removed when a run starts or resumes there. Those of a process still
+// alive (another run writing into the same folder) are left alone.
+void remove_stale_temporaries(const std::string& dir) {
+  static const std::regex tmp_name(R"(.+\.tmp\.([0-9]{1,10}))");
+  std::error_code ec;
+  for (const std::string sub : {"", "/vtk", "/fclib"}) {
+    if (!fs::is_directory(dir + sub, ec)) continue;
+    for (const auto& e : fs::directory_iterator(dir + sub, ec)) {
+      std::smatch m;
+      const std::string name = e.path().filename().string();
+      if (!std::regex_match(name, m, tmp_name)) continue;
+      const long long pid = std::stoll(m[1].str());
+      const bool alive = pid > 0 && pid != ::getpid() && pid <= 0x7fffffff &&
+                         (::kill(static_cast<pid_t>(pid), 0) == 0 || errno == EPERM);
+      if (!alive) fs::remove(e.path(), ec);
+    }
+  }
+}
+
+// What a run writes into its folder (see README, "Output folder"): a fresh run first removes these, and
+// only these, so that no output of an earlier run in the same folder (its snapshots, ParaView frames,
+// FCLIB problems) is left beside the new summary; any other file in the folder is kept. A link is
+// removed itself, never its target.
+void clear_run_outputs(const std::string& dir) {
+  static const std::regex top(R"((summary\.json|checkpoint\.bin|series\.pvd|timeseries\.csv|scene\.toml|)"
+                              R"((fragments|contacts)_.+\.csv))");
+  static const std::regex vtk(R"((grains|forces)_[0-9]{8,}\.vtp)");
+  static const std::regex fclib(R"(step_[0-9]{8,}\.hdf5)");
+  std::error_code ec;
+  const auto clear = [&](const std::string& folder, const std::regex& names, bool remove_if_empty) {
+    if (!fs::is_directory(fs::symlink_status(folder, ec))) return;
+    std::vector<fs::path> owned;
+    for (const auto& e : fs::directory_iterator(folder, ec))
+      if (std::regex_match(e.path().filename().string(), names) && !e.is_directory(ec)) owned.push_back(e.path());
+    for (const fs::path& f : owned) fs::remove(f, ec);
+    if (remove_if_empty && fs::is_empty(folder, ec)) fs::remove(folder, ec);
+  };
+  clear(dir, top, false);
+  clear(dir + "/vtk", vtk, true);
+  clear(dir + "/fclib", fclib, true);
+}
 
 volatile std::sig_atomic_t g_signal = 0;
 
@@ -206,7 +252,8 @@ void Run::prepare_fresh() {
   fs::create_directories(dir_, ec);
   if (ec || !fs::is_directory(dir_)) throw InputError("cannot create output folder '" + dir_ + "'");
   // Outputs of an earlier run in the same folder would otherwise be passed off as this run's.
-  for (const char* f : {"summary.json", "checkpoint.bin", "series.pvd"}) fs::remove(fs::path(dir_) / f, ec);
+  remove_stale_temporaries(dir_);
+  clear_run_outputs(dir_);
   // The folder's scene: a --resume compares the checkpoint's with it (a checkpoint of another run is refused).
   check_io(write_file_atomic(dir_ + "/scene.toml", scene_to_toml(scene_)), dir_ + "/scene.toml");
   loop_ = std::make_unique<RunLoop>(*sim_, scene_.output.timeseries_every);
@@ -284,6 +331,7 @@ void Run::prepare_resume() {
   last_checkpoint_step_ = ck.world.steps;
   g_stage = static_cast<int>(Stage::kStepping);  // the folder is touched from here (see prepare_fresh)
   std::error_code ec;
+  remove_stale_temporaries(dir_);
   fs::remove(fs::path(dir_) / "summary.json", ec);
   check_io(write_file_atomic(dir_ + "/scene.toml", scene_to_toml(scene_)), dir_ + "/scene.toml");
   check_io(ts_.resume(dir_ + "/timeseries.csv", rs_.timeseries_rows), dir_ + "/timeseries.csv");

@@ -1,5 +1,8 @@
 #include "app/io/writers.h"
 
+#include <fcntl.h>
+#include <unistd.h>
+
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -63,13 +66,26 @@ TimeseriesWriter::~TimeseriesWriter() {
   if (f_) std::fclose(f_);
 }
 
-IoStatus TimeseriesWriter::create(const std::string& path) {
+// The file starts as `text` written through a temporary file and a rename (which replaces a link at
+// `path`, never its target) and is then opened for appending without following links.
+IoStatus TimeseriesWriter::start(const std::string& path, const std::string& text) {
   if (f_) std::fclose(f_);
-  f_ = std::fopen(path.c_str(), "w");
-  if (!f_) return IoStatus::kOpenFailed;
-  rows_ = 0;
-  if (std::fprintf(f_, "%s\n", timeseries_header()) < 0 || std::fflush(f_) != 0) return IoStatus::kWriteFailed;
+  f_ = nullptr;
+  const IoStatus s = write_file_atomic(path, text, Durability::kNoFsync);
+  if (s != IoStatus::kOk) return s;
+  const int fd = ::open(path.c_str(), O_WRONLY | O_APPEND | O_NOFOLLOW | O_CLOEXEC);
+  if (fd < 0) return IoStatus::kOpenFailed;
+  f_ = ::fdopen(fd, "a");
+  if (!f_) {
+    ::close(fd);
+    return IoStatus::kOpenFailed;
+  }
   return IoStatus::kOk;
+}
+
+IoStatus TimeseriesWriter::create(const std::string& path) {
+  rows_ = 0;
+  return start(path, std::string(timeseries_header()) + "\n");
 }
 
 IoStatus TimeseriesWriter::resume(const std::string& path, std::int64_t keep_rows) {
@@ -88,10 +104,8 @@ IoStatus TimeseriesWriter::resume(const std::string& path, std::int64_t keep_row
     ++rows;
   }
   const std::string kept = pos == std::string::npos ? std::string(timeseries_header()) + "\n" : text.substr(0, pos + 1);
-  if (f_) std::fclose(f_);
-  f_ = std::fopen(path.c_str(), "w");
-  if (!f_) return IoStatus::kOpenFailed;
-  if (std::fwrite(kept.data(), 1, kept.size(), f_) != kept.size() || std::fflush(f_) != 0) return IoStatus::kWriteFailed;
+  const IoStatus s = start(path, kept);
+  if (s != IoStatus::kOk) return s;
   rows_ = rows;
   return IoStatus::kOk;
 }

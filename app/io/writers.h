@@ -58,6 +58,7 @@ class TimeseriesWriter {
   std::int64_t rows() const { return rows_; }
 
  private:
+  IoStatus start(const std::string& path, const std::string& text);
   std::FILE* f_ = nullptr;
   std::int64_t rows_ = 0;
 };

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <cstdlib>
 #include <numeric>
 #include <utility>
 
@@ -17,6 +18,25 @@ std::string load_tag(double load_N) {
   char buf[64];
   std::snprintf(buf, sizeof buf, "F%.0fN", load_N);
   return buf;
+}
+
+std::vector<std::string> snapshot_tags(const std::vector<double>& values, bool height) {
+  std::vector<std::string> tags;
+  for (double v : values) tags.push_back(height ? height_tag(v) : load_tag(v));
+  for (std::size_t i = 0; i < values.size(); ++i) {
+    bool shared = false;  // with another value (an equal value is the same snapshot)
+    for (std::size_t j = 0; j < values.size(); ++j)
+      shared = shared || (values[j] != values[i] && (height ? height_tag(values[j]) : load_tag(values[j])) == tags[i]);
+    if (!shared) continue;
+    // The fewest significant digits that read back as the value itself.
+    char buf[64];
+    for (int p = 1; p <= 17; ++p) {
+      std::snprintf(buf, sizeof buf, "%.*g", p, values[i]);
+      if (std::strtod(buf, nullptr) == values[i]) break;
+    }
+    tags[i] = std::string(height ? "h" : "F") + buf + (height ? "m" : "N");
+  }
+  return tags;
 }
 
 namespace {
@@ -38,6 +58,8 @@ RunLoop::RunLoop(Simulation& sim, int row_every, RunLoopState state)
     : sim_(sim), row_every_(std::max(1, row_every)), state_(std::move(state)) {
   const OutputSpec& out = sim.scene().output;
   height_order_ = order_of(out.snapshot_h_m, [](double a, double b) { return a > b; });
+  height_tags_ = snapshot_tags(out.snapshot_h_m, true);
+  load_tags_ = snapshot_tags(out.snapshot_force_N, false);
   load_order_ = order_of(out.snapshot_force_N, [](double a, double b) { return a < b; });
   state_.height_done.resize(out.snapshot_h_m.size(), 0);
   state_.load_done.resize(out.snapshot_force_N.size(), 0);
@@ -88,14 +110,14 @@ void RunLoop::emit_crossed(RunListener& listener) {
     if (!state_.height_done[k] && h <= out.snapshot_h_m[k]) {
       state_.height_done[k] = 1;
       const double h_k = out.snapshot_h_m[k];
-      listener.snapshot_crossed(sim_, {SnapshotMark::Kind::kHeight, h_k, height_tag(h_k)});
+      listener.snapshot_crossed(sim_, {SnapshotMark::Kind::kHeight, h_k, height_tags_[k]});
     }
   const double load = sim_.plate_load();
   for (std::size_t k : load_order_)
     if (!state_.load_done[k] && load >= out.snapshot_force_N[k]) {
       state_.load_done[k] = 1;
       const double f_k = out.snapshot_force_N[k];
-      listener.snapshot_crossed(sim_, {SnapshotMark::Kind::kLoad, f_k, load_tag(f_k)});
+      listener.snapshot_crossed(sim_, {SnapshotMark::Kind::kLoad, f_k, load_tags_[k]});
     }
 }
 

@@ -36,6 +36,10 @@ namespace crush {
 // Snapshot tags: "h0.0300m" (plate height, 0.1 mm), "F54000N" (load, 1 N), "final".
 std::string height_tag(double h_m);
 std::string load_tag(double load_N);
+// The tags of one list (output.snapshot_h_m: height; snapshot_force_N: load): each value's tag above,
+// except that values whose tags would be the same as another value's get their shortest exact digits
+// ([0.4, 0.3] N: "F0.4N", "F0.3N", not "F0N" twice), so that no snapshot overwrites another.
+std::vector<std::string> snapshot_tags(const std::vector<double>& values, bool height);
 
 struct SnapshotMark {
   enum class Kind : std::uint8_t { kHeight = 0, kLoad, kFinal };
@@ -109,6 +113,7 @@ class RunLoop {
   RunLoopState state_;
   std::vector<std::size_t> height_order_;  // indices of output.snapshot_h_m, highest first
   std::vector<std::size_t> load_order_;    // indices of output.snapshot_force_N, lowest first
+  std::vector<std::string> height_tags_, load_tags_;  // snapshot_tags of each list
 };
 
 }  // namespace crush

@@ -15,6 +15,8 @@
 #include <chrono>
 #include <filesystem>
 #include <fstream>
+#include <functional>
+#include <limits>
 #include <map>
 #include <thread>
 
@@ -381,6 +383,158 @@ TEST(Reliability, DamagedFclibFileExitsTwoWithOneLine) {
   EXPECT_NE(r.err.find(f), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("reader_failed"), std::string::npos) << r.err;
   EXPECT_TRUE(r.out.empty()) << r.out;
+}
+
+// Item 6: a misspelt --case or a missing --reductions folder is refused by name with the valid names;
+// reduction-sweep passes validate's one line on (no traceback) and refuses path separators in its names.
+TEST(Reliability, ValidateRefusesAnUnknownCaseAndAMissingReductionsFolder) {
+  const std::string dir = temp_dir("validate_names");
+  const auto c = run_crushbench("validate --tier ci --case nonexistent_case --out " + dir + "/out");
+  EXPECT_EQ(c.exit_code, 2) << c.err;
+  EXPECT_EQ(count_lines(c.err), 1) << c.err;
+  EXPECT_NE(c.err.find("--case 'nonexistent_case'"), std::string::npos) << c.err;
+  EXPECT_NE(c.err.find("strength_scaling"), std::string::npos) << c.err;  // the list of valid names
+  EXPECT_FALSE(fs::exists(dir + "/out"));
+  const auto r = run_crushbench("validate --tier ci --case strength_scaling --reductions /nonexistent --out " + dir +
+                                "/out");
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_EQ(count_lines(r.err), 1) << r.err;
+  EXPECT_NE(r.err.find("--reductions '/nonexistent'"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(dir + "/out"));
+}
+
+TEST(Reliability, ReductionSweepGivesOneLineForABadCaseAndRefusesPathSeparators) {
+  const std::string dir = temp_dir("sweep_names");
+  const std::string sweep = std::string(CRUSHBENCH_SOURCE_DIR) + "/scripts/reduction-sweep --build " +
+                            CRUSHBENCH_BINARY_DIR + " --scene single --key grain.vertices --out " + dir + "/out";
+  const auto c = crush::test::run_command(sweep + " --case strength_scalin --values 14");
+  EXPECT_EQ(c.exit_code, 2) << c.err;
+  EXPECT_EQ(count_lines(c.err), 1) << c.err;
+  EXPECT_EQ(c.err.find("Traceback"), std::string::npos) << c.err;
+  EXPECT_NE(c.err.find("strength_scalin"), std::string::npos) << c.err;
+  const auto v = crush::test::run_command(sweep + " --case strength_scaling --values ../../x");
+  EXPECT_EQ(v.exit_code, 2) << v.err;
+  EXPECT_EQ(count_lines(v.err), 1) << v.err;
+  EXPECT_NE(v.err.find("../../x"), std::string::npos) << v.err;
+  EXPECT_FALSE(fs::exists(dir + "/out/grain.vertices=../../x"));
+  EXPECT_FALSE(fs::exists(dir + "/x"));
+}
+
+TEST(Reliability, BenchCompareRefusesAMachineNameWithPathSeparators) {
+  const std::string dir = temp_dir("bench_machine");
+  const auto r = crush::test::run_command(std::string(CRUSHBENCH_SOURCE_DIR) + "/scripts/bench-compare --machine ../../" +
+                                          "rel_bench_machine_X --new " + write(dir + "/new.json", "{}") + " --keep");
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_EQ(count_lines(r.err), 1) << r.err;
+  EXPECT_NE(r.err.find("--machine '../../rel_bench_machine_X'"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(fs::path(CRUSHBENCH_SOURCE_DIR) / "rel_bench_machine_X"));
+}
+
+// Item 5: one seed range [0, 2^63-1] for every --seed and every realisation seed; outside it exit 2, one
+// line naming the value (no clamping of a too large value, no wrap of -1), nothing written.
+TEST(Reliability, SeedsOutsideTheOneRangeAreRefused) {
+  const std::string dir = temp_dir("seeds");
+  const std::string sc = write(dir + "/cubes.toml", kCubes);
+  const struct {
+    std::string args;
+    std::string value;
+  } cases[] = {
+      {"run " + sc + " --out " + dir + "/out --seed 99999999999999999999999", "99999999999999999999999"},
+      {"run " + sc + " --out " + dir + "/out --seed 9223372036854775808", "9223372036854775808"},
+      {"run " + sc + " --out " + dir + "/out --seed -1", "-1"},
+      {"ensemble " + sc + " --realizations 2 --out " + dir + "/out --seed -1", "-1"},
+      {"grain --seed -1 --json", "-1"},
+      {"grain --seed 18446744073709551615 --json", "18446744073709551615"},
+      {"contact-check --seed -1 --pairs 1 --json " + dir + "/out/c.json", "-1"},
+      {"contact-stability --seed 99999999999999999999999 --pairs 1 --json " + dir + "/out/s.json",
+       "99999999999999999999999"},
+  };
+  for (const auto& c : cases) {
+    const auto r = run_crushbench(c.args);
+    EXPECT_EQ(r.exit_code, 2) << c.args << ": " << r.err;
+    EXPECT_EQ(count_lines(r.err), 1) << c.args << ": " << r.err;
+    EXPECT_NE(r.err.find("--seed"), std::string::npos) << c.args << ": " << r.err;
+    EXPECT_NE(r.err.find("'" + c.value + "'"), std::string::npos) << c.args << ": " << r.err;
+    EXPECT_FALSE(fs::exists(dir + "/out")) << c.args;
+  }
+  // An ensemble whose last realisation seed S + N - 1 would leave the range is refused before it runs.
+  const auto e = run_crushbench("ensemble " + sc + " --realizations 2 --out " + dir + "/out --seed 9223372036854775807");
+  EXPECT_EQ(e.exit_code, 2) << e.err;
+  EXPECT_EQ(count_lines(e.err), 1) << e.err;
+  EXPECT_NE(e.err.find("9223372036854775807"), std::string::npos) << e.err;
+  EXPECT_FALSE(fs::exists(dir + "/out"));
+}
+
+// Item 8: a checkpoint whose contents were changed and whose checksum was recomputed is checked on load as
+// strictly as a scene file: NaN positions, a non-positive mass, an RNG draw count of 2^62 (which would hang
+// the replay) or a negative step count are refused, exit 2 with one line naming the field, nothing written.
+TEST(Reliability, ChangedCheckpointWithARecomputedChecksumIsRefusedNamingTheField) {
+  const std::string dir = temp_dir("checkpoint_state");
+  const std::string sc = write(dir + "/cubes.toml", kCubes);
+  const std::string out = dir + "/out";
+  ASSERT_EQ(run_crushbench("run " + sc + " --out " + out + " --set time.max_steps=40").exit_code, 0);
+  crush::io::Checkpoint good;
+  std::string why;
+  ASSERT_EQ(crush::io::read_checkpoint(out + "/checkpoint.bin", good, why), crush::io::CheckpointStatus::kOk) << why;
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const struct {
+    std::function<void(crush::io::Checkpoint&)> change;
+    std::string must_mention;
+  } cases[] = {
+      {[&](crush::io::Checkpoint& c) { c.bodies[0].pose.translation.x() = nan; }, "position not finite"},
+      {[&](crush::io::Checkpoint& c) { c.bodies[1].velocity.z() = nan; }, "velocity not finite"},
+      {[](crush::io::Checkpoint& c) { c.bodies[0].mass = -1.0; }, "mass = -1"},
+      {[](crush::io::Checkpoint& c) { c.bodies[2].mass = 0.0; }, "mass = 0"},
+      {[](crush::io::Checkpoint& c) { c.sim.rng_state_draws = std::uint64_t{1} << 62; }, "sim.rng_state_draws"},
+      {[](crush::io::Checkpoint& c) { c.world.steps = -5; }, "world.steps = -5"},
+      {[&](crush::io::Checkpoint& c) { c.world.time = nan; }, "world.time"},
+  };
+  for (const auto& k : cases) {
+    crush::io::Checkpoint c = good;
+    k.change(c);
+    ASSERT_EQ(crush::io::write_checkpoint(out + "/checkpoint.bin", c), crush::io::CheckpointStatus::kOk);
+    const auto before = contents(out);
+    const auto r = run_crushbench("run --resume " + out + " --set time.max_steps=120");
+    EXPECT_EQ(r.exit_code, 2) << k.must_mention << ": " << r.err;
+    EXPECT_EQ(count_lines(r.err), 1) << r.err;
+    EXPECT_NE(r.err.find("state out of range"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find(k.must_mention), std::string::npos) << r.err;
+    EXPECT_EQ(contents(out), before) << k.must_mention;
+  }
+  // The unchanged state, encoded again, still resumes.
+  ASSERT_EQ(crush::io::write_checkpoint(out + "/checkpoint.bin", good), crush::io::CheckpointStatus::kOk);
+  const auto r = run_crushbench("run --resume " + out + " --set time.max_steps=120");
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(summary(out)["steps"], 120);
+}
+
+// Item 7: a link at DIR/timeseries.csv is replaced, its target never written; a second run into a used
+// folder removes the first run's outputs (snapshots, vtk/) and keeps other files; stale temporaries of a
+// killed process are removed on the next start; two snapshot loads with the same short tag get two files.
+TEST(Reliability, RunOutputsNeverWriteThroughLinksNorMixTwoRuns) {
+  const std::string dir = temp_dir("files");
+  const std::string sc = write(dir + "/cubes.toml", kCubes);
+  const std::string out = dir + "/out";
+  fs::create_directories(out + "/vtk");
+  const std::string target = write(dir + "/precious.txt", "keep me\n");
+  fs::create_symlink(target, out + "/timeseries.csv");
+  write(out + "/fragments_h0.0100m.csv", "old run\n");
+  write(out + "/vtk/grains_00000007.vtp", "old frame\n");
+  write(out + "/notes.txt", "mine\n");
+  write(out + "/checkpoint.bin.tmp.999999999", "stale");
+  const auto r = run_crushbench("run " + sc + " --out " + out);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(read_file(target), "keep me\n");
+  EXPECT_FALSE(fs::is_symlink(out + "/timeseries.csv"));
+  EXPECT_GT(count_lines(read_file(out + "/timeseries.csv")), 1);
+  EXPECT_FALSE(fs::exists(out + "/fragments_h0.0100m.csv"));
+  EXPECT_FALSE(fs::exists(out + "/vtk/grains_00000007.vtp"));
+  EXPECT_FALSE(fs::exists(out + "/checkpoint.bin.tmp.999999999"));
+  EXPECT_EQ(read_file(out + "/notes.txt"), "mine\n");
+  // A stale temporary is also removed by --resume.
+  write(out + "/summary.json.tmp.999999999", "stale");
+  EXPECT_EQ(run_crushbench("run --resume " + out + " --set time.max_steps=160").exit_code, 0);
+  EXPECT_FALSE(fs::exists(out + "/summary.json.tmp.999999999"));
 }
 
 }  // namespace

@@ -203,6 +203,11 @@ TEST(RunLoop, Tags) {
   EXPECT_EQ(height_tag(0.0125), "h0.0125m");
   EXPECT_EQ(load_tag(54000.0), "F54000N");
   EXPECT_EQ(load_tag(7.5e3), "F7500N");
+  // Issue 16: values of one list whose tags would be the same get exact ones; the others keep theirs.
+  EXPECT_EQ(snapshot_tags({0.4, 0.3, 2.0}, false), (std::vector<std::string>{"F0.4N", "F0.3N", "F2N"}));
+  EXPECT_EQ(snapshot_tags({0.03, 0.03001, 0.01}, true),
+            (std::vector<std::string>{"h0.03m", "h0.03001m", "h0.0100m"}));
+  EXPECT_EQ(snapshot_tags({54000.0, 54000.0}, false), (std::vector<std::string>{"F54000N", "F54000N"}));
 }
 
 // The solve's statuses are counted per step: with a cap of one sweep (Gauss-Seidel) or one Newton
