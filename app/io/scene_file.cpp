@@ -818,6 +818,14 @@ void apply_scene_toml(Scene& scene, const std::string& text, const std::string& 
     std::error_code ec;
     if (!fs::is_regular_file(inc_path, ec))
       fail_value(src, "include", *inc, "scene file '" + inc_path.string() + "' not found");
+    // Only files inside the including scene's folder tree (links resolved): no absolute paths, no '..'
+    // out of it, so that a scene cannot read /etc/passwd or another user's files.
+    const fs::path root_dir = fs::canonical(fs::path(base_dir), ec);
+    const fs::path target = ec ? fs::path() : fs::canonical(inc_path, ec);
+    const fs::path rel = ec ? fs::path() : target.lexically_relative(root_dir);
+    if (ec || rel.empty() || *rel.begin() == "..")
+      fail_value(src, "include", *inc,
+                 "outside the scene's folder '" + base_dir + "' (an include names a file in that folder or below it)");
     const std::string inc_text = read_text(inc_path.string(), "scene file");
     apply_scene_toml(scene, inc_text, "scene " + inc_path.string() + " (included from " + source + ")",
                      inc_path.parent_path().string(), false);

@@ -334,6 +334,27 @@ TEST(SceneFile, IncludeLoadsTheBaseFirst) {
   EXPECT_EQ(s.time.dt, 1e-3);
 }
 
+// Issue 16: an include resolves only inside the including scene's folder tree (links resolved).
+TEST(SceneFile, IncludeOutsideTheScenesFolderIsRefused) {
+  const std::string dir = temp_dir("include_outside");
+  fs::create_directories(dir + "/scenes");
+  write(dir, "outside.toml", "[grain]\ncount = 2\n");
+  fs::create_symlink(dir + "/outside.toml", dir + "/scenes/link.toml");
+  for (const std::string inc : {std::string("/etc/passwd"), std::string("../outside.toml"), dir + "/outside.toml",
+                                std::string("link.toml")}) {
+    const std::string p = write(dir, "scenes/s.toml", "include = \"" + inc + "\"\n");
+    try {
+      load_scene_file(p);
+      FAIL() << inc;
+    } catch (const SceneError& e) {
+      const std::string m = e.what();
+      EXPECT_NE(m.find("include"), std::string::npos) << m;
+      EXPECT_NE(m.find("outside the scene's folder"), std::string::npos) << m;
+      EXPECT_EQ(m.find('\n'), std::string::npos) << m;
+    }
+  }
+}
+
 TEST(SceneFile, IncludeErrors) {
   const std::string dir = temp_dir("include_errors");
   write(dir, "a.toml", "include = \"b.toml\"\n");
