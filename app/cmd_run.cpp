@@ -1,4 +1,5 @@
 // crushbench run: a scene file (or a checkpoint) to a finished run on disk; see app/io/runner.h.
+#include <iostream>
 #include <cstdint>
 #include <limits>
 #include <memory>
@@ -42,6 +43,9 @@ int run_run(RunCliOptions& o) {
     throw UsageError(e.what());
   } catch (const crush::io::InputError& e) {
     throw UsageError(e.what());
+  } catch (const crush::io::OutputError& e) {
+    std::cerr << "crushbench run: error: " << e.what() << "\n";
+    return crush::app::kExitFailure;
   }
 }
 

@@ -93,6 +93,9 @@ void check_scene_runnable(const Scene& s, const std::string& source) {
     refuse(source, "key 'grain.density' = " + num(s.grain.density) + ": must be at most " + num(kMaxDensity) +
                        " kg/m^3 (denser than any solid)");
   check_dt(s, "time.dt", s.time.dt, true, source);
+  // A step limit of 0 would still take one step (the loop checks the limit after a step): no run at all.
+  if (s.time.max_steps == 0)
+    refuse(source, "key 'time.max_steps' = 0: must be at least 1 (or < 0 for no step limit)");
   if (s.deposition.enabled && s.deposition.dt > 0.0) check_dt(s, "deposition.dt", s.deposition.dt, false, source);
 
   // A stop that can trigger.

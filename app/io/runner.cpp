@@ -162,7 +162,7 @@ class SignalGuard {
 };
 
 void check_io(IoStatus s, const std::string& what) {
-  if (s != IoStatus::kOk) throw std::runtime_error("cannot write " + what + ": " + to_string(s));
+  if (s != IoStatus::kOk) throw OutputError("cannot write " + what + ": " + to_string(s));
 }
 
 std::string read_text_file(const std::string& path) {
@@ -345,7 +345,8 @@ void Run::row_due(const Simulation& sim, const SimulationStepInfo& info) {
 
 void Run::snapshot_crossed(const Simulation& sim, const SnapshotMark& mark) {
   const bool last = mark.kind == SnapshotMark::Kind::kFinal;
-  check_io(write_snapshot(dir_, mark.tag, sim.world()), last ? "final snapshot" : "snapshot");
+  check_io(write_snapshot(dir_, mark.tag, sim.world()),
+           std::string(last ? "final snapshot " : "snapshot ") + dir_ + "/{fragments,contacts}_" + mark.tag + ".csv");
 }
 
 void Run::vtk_frame() {
@@ -368,7 +369,7 @@ void Run::checkpoint() {
   ck.runner.loop = loop_->state();
   ck.runner.wall_time_s = rs_.wall_time_s + elapsed();
   if (write_checkpoint(dir_ + "/checkpoint.bin", ck) != CheckpointStatus::kOk)
-    throw std::runtime_error("cannot write " + dir_ + "/checkpoint.bin");
+    throw OutputError("cannot write " + dir_ + "/checkpoint.bin");
   last_checkpoint_step_ = sim_->world().step_count();
 }
 
@@ -378,7 +379,7 @@ void Run::export_fclib() {
   char name[64];
   std::snprintf(name, sizeof name, "/fclib/step_%08lld.hdf5", static_cast<long long>(sim_->world().step_count()));
   const std::string why = opt_.write_fclib(sim_->world().last_problem(), dir_ + name);
-  if (!why.empty()) throw std::runtime_error("cannot write " + dir_ + name + ": " + why);
+  if (!why.empty()) throw OutputError("cannot write " + dir_ + name + ": " + why);
 }
 
 void Run::clamp_threads() {

@@ -37,6 +37,12 @@ struct InputError : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+// An output that could not be written (disk full, read-only folder, a folder in the way): one line naming
+// the path and the reason, exit code 1 (the input was fine; the run could not keep its results).
+struct OutputError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
 struct RunOptions {
   std::string scene_path;               // empty with resume
   std::string out_dir;                  // may be empty with resume (= resume_dir)

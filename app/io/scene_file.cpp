@@ -843,7 +843,18 @@ Scene load_scene_file(const std::string& path) {
 }
 
 void apply_override(Scene& scene, const std::string& assignment) {
-  const Source src{"--set '" + assignment + "'"};
+  // Control characters (a newline in the value) shown escaped, so that the message stays one line.
+  std::string shown;
+  for (unsigned char ch : assignment) {
+    if (ch < 0x20 || ch == 0x7f) {
+      char buf[8];
+      std::snprintf(buf, sizeof buf, "\\x%02x", ch);
+      shown += buf;
+    } else {
+      shown += static_cast<char>(ch);
+    }
+  }
+  const Source src{"--set '" + shown + "'"};
   const auto eq = assignment.find('=');
   if (eq == std::string::npos || eq == 0) fail(src, "expected key=value (e.g. --set time.dt=1e-4)");
   std::string key = assignment.substr(0, eq);

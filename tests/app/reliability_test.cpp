@@ -537,4 +537,24 @@ TEST(Reliability, RunOutputsNeverWriteThroughLinksNorMixTwoRuns) {
   EXPECT_FALSE(fs::exists(out + "/summary.json.tmp.999999999"));
 }
 
+// Item 9: an output that cannot be written (here a folder in the way of timeseries.csv, as a read-only or
+// full disk would) is a named failure with the path, exit 1, not "internal error"; time.max_steps = 0 is
+// refused (it took one step); a --set value with a newline gives one line; grain.vertices is bounded.
+TEST(Reliability, SmallerCasesOfItemNine) {
+  const std::string dir = temp_dir("item9");
+  const std::string sc = write(dir + "/cubes.toml", kCubes);
+  fs::create_directories(dir + "/blocked/timeseries.csv");
+  const auto w = run_crushbench("run " + sc + " --out " + dir + "/blocked --quiet");
+  EXPECT_EQ(w.exit_code, 1) << w.err;
+  EXPECT_EQ(count_lines(w.err), 1) << w.err;
+  EXPECT_EQ(w.err.find("internal error"), std::string::npos) << w.err;
+  EXPECT_NE(w.err.find(dir + "/blocked/timeseries.csv"), std::string::npos) << w.err;
+  const std::vector<Refused> refused = {
+      {sc + " --set time.max_steps=0", {"time.max_steps", "0"}},
+      {sc + " --set 'time.dt=1e-4\nx'", {"time.dt", "\\x0a"}},
+      {sc + " --set grain.vertices=2147483647", {"grain.vertices", "2147483647"}},
+  };
+  expect_refused_before_the_run(refused, dir);
+}
+
 }  // namespace
