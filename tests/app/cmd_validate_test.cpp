@@ -123,9 +123,9 @@ TEST(CmdValidate, KeepsEveryRealisationAndResumesToTheSameBits) {
 
 TEST(CmdValidate, ResumeWithOtherOverridesRunsEverythingAgain) {
   const std::string dir = fresh_dir("resume_other");
-  std::filesystem::create_directories(fresh_dir("none2"));
   const std::string cmd = "validate --tier ci --case strength_scaling --no-plots --reductions " + fresh_dir("none2") +
                           " --out " + dir;
+  std::filesystem::create_directories(fresh_dir("none2"));  // an empty folder: --reductions must exist
   const CliResult first = run_crushbench(cmd);
   ASSERT_TRUE(first.exit_code == 0 || first.exit_code == 1) << first.err;
   const CliResult other = run_crushbench(cmd + " --resume --set-single time.dt=1e-4");

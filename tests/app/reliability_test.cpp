@@ -229,8 +229,10 @@ TEST(Reliability, ANonFiniteStateIsANamedFailure) {
   const std::string sc = write(dir + "/cubes.toml", kCubes);
   ASSERT_EQ(run_crushbench("run " + sc + " --out " + dir + "/out --set time.max_steps=40").exit_code, 0);
   std::string err;
+  // A finite spin whose products overflow in the first step (an infinite velocity in the checkpoint is now
+  // refused on load, item 8, so the non-finite state has to arise inside the run).
   const auto j = resume_doctored(
-      dir + "/out", [](crush::Body& b) { b.velocity.z() = std::numeric_limits<double>::infinity(); }, err);
+      dir + "/out", [](crush::Body& b) { b.angular_velocity = crush::Vec3(1e308, 1e308, 1e308); }, err);
   EXPECT_FALSE(j["complete"].get<bool>());
   EXPECT_EQ(j["status"], "non_finite_state");
   EXPECT_NE(err.find("non-finite"), std::string::npos) << err;
