@@ -1,4 +1,5 @@
 // crushbench run: a scene file (or a checkpoint) to a finished run on disk; see app/io/runner.h.
+#include <iostream>
 #include <cstdint>
 #include <limits>
 #include <memory>
@@ -42,6 +43,9 @@ int run_run(RunCliOptions& o) {
     throw UsageError(e.what());
   } catch (const crush::io::InputError& e) {
     throw UsageError(e.what());
+  } catch (const crush::io::OutputError& e) {
+    std::cerr << "crushbench run: error: " << e.what() << "\n";
+    return crush::app::kExitFailure;
   }
 }
 
@@ -53,8 +57,7 @@ const bool registered = crush::app::register_command(
        sub.add_option("--set", o->run.overrides, "override a scene key: key=value (value a TOML literal or a word)")
            ->expected(1)
            ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
-       sub.add_option("--seed", o->seed, "random seed (overrides the scene's seed)")
-           ->check(CLI::Range(std::int64_t{0}, std::numeric_limits<std::int64_t>::max()));
+       sub.add_option("--seed", o->seed, "random seed (overrides the scene's seed)")->check(crush::app::seed_range());
        sub.add_option("--resume", o->run.resume_dir, "continue the run in DIR from DIR/checkpoint.bin");
        sub.add_flag("--quiet", o->run.quiet, "no progress line");
        return [o]() { return run_run(*o); };

@@ -30,6 +30,7 @@ struct ValidateOptions {
   bool print_report = true;                        // report.md on stdout
   io::MpiSession* session = nullptr;               // the process's session (one per process); null: its own
   std::string reductions = std::string(CRUSHBENCH_DATA_DIR) + "/../benchmarks/results/vm/reductions";
+  bool reductions_given = false;  // --reductions on the command line (then the folder must exist)
 };
 
 // What a run kept for its caller (rank 0 only): the selected cases' names, each case's first realisation in
