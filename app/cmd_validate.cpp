@@ -488,7 +488,10 @@ int run_validate(const ValidateOptions& o, ValidateRun* keep) {
     md << "| " << s.name << " | " << s.figure << " | " << s.statistic << " | " << s.measured << " | ";
     if (std::isnan(s.ci95_lo) && std::isnan(s.ci95_hi)) md << "-";  // no interval for this statistic
     else md << "[" << s.ci95_lo << ", " << s.ci95_hi << "]";
-    md << " | " << s.published << " | ";
+    md << " | ";
+    if (std::isnan(s.published)) md << "-";  // no published number (a bound from the literature, e.g. quasi-static)
+    else md << s.published;
+    md << " | ";
     if (std::isnan(s.band_lo)) md << "-";
     else md << (s.band_lo_open ? "(" : "[") << s.band_lo << ", " << s.band_hi << (s.band_hi_open ? ")" : "]");
     md << " | " << (s.outcome == Outcome::kReproduced ? std::string("reproduced") : "**" + std::string(to_string(s.outcome)) + "**")
