@@ -21,13 +21,14 @@
 #include "app/io/scene_file.h"
 #include "reference/fclib_io.h"
 
-extern char** environ;
-
 namespace {
 
 namespace fs = std::filesystem;
 using crush::test::read_file;
 using crush::test::run_crushbench;
+using crush::test::Spawned;
+using crush::test::spawn_crushbench;
+using crush::test::wait_for;
 
 std::string temp_dir(const std::string& name) {
   const fs::path d = fs::path(CRUSHBENCH_BINARY_DIR) / "io_test_tmp" / ("run_" + name);
@@ -189,39 +190,6 @@ TEST(CmdRun, ResumeWithWarmStartIsBitIdentical) {
   expect_same_bodies(a["bodies"], b["bodies"]);
   EXPECT_EQ(a["solver"], b["solver"]);
   EXPECT_EQ(read_file(dir + "/straight/timeseries.csv"), read_file(dir + "/split/timeseries.csv"));
-}
-
-struct Spawned {
-  pid_t pid = -1;
-};
-
-Spawned spawn_crushbench(const std::vector<std::string>& args, const std::string& log) {
-  std::vector<std::string> all = {std::string(CRUSHBENCH_BINARY_DIR) + "/crushbench"};
-  all.insert(all.end(), args.begin(), args.end());
-  std::vector<char*> argv;
-  for (auto& a : all) argv.push_back(a.data());
-  argv.push_back(nullptr);
-  posix_spawn_file_actions_t fa;
-  posix_spawn_file_actions_init(&fa);
-  posix_spawn_file_actions_addopen(&fa, 1, (log + ".out").c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  posix_spawn_file_actions_addopen(&fa, 2, (log + ".err").c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  Spawned s;
-  if (posix_spawn(&s.pid, argv[0], &fa, nullptr, argv.data(), environ) != 0) s.pid = -1;
-  posix_spawn_file_actions_destroy(&fa);
-  return s;
-}
-
-// Waits up to `seconds` for the child; returns its wait status, or -1 (and kills it) on timeout.
-int wait_for(pid_t pid, double seconds) {
-  const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
-  int status = 0;
-  while (std::chrono::steady_clock::now() < end) {
-    if (waitpid(pid, &status, WNOHANG) == pid) return status;
-    std::this_thread::sleep_for(std::chrono::milliseconds(20));
-  }
-  kill(pid, SIGKILL);
-  waitpid(pid, &status, 0);
-  return -1;
 }
 
 // A scene that would run for hours: one cube resting on the plate, no step limit reachable.

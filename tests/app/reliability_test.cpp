@@ -30,14 +30,15 @@
 #include "solver/scene/containment.h"
 #include "solver/scene/simulation.h"
 
-extern char** environ;
-
 namespace {
 
 namespace fs = std::filesystem;
 using crush::test::count_lines;
 using crush::test::read_file;
 using crush::test::run_crushbench;
+using crush::test::Spawned;
+using crush::test::spawn_crushbench;
+using crush::test::wait_for;
 
 std::string temp_dir(const std::string& name) {
   const fs::path d = fs::path(CRUSHBENCH_BINARY_DIR) / "io_test_tmp" / ("rel_" + name);
@@ -259,26 +260,6 @@ TEST(Reliability, ContainmentFindsTheGrainThatLeft) {
   EXPECT_TRUE(crush::is_failure(sim.status()));
 }
 
-struct Spawned {
-  pid_t pid = -1;
-};
-
-Spawned spawn_crushbench(std::vector<std::string> args, const std::string& log) {
-  std::vector<std::string> all = {std::string(CRUSHBENCH_BINARY_DIR) + "/crushbench"};
-  all.insert(all.end(), args.begin(), args.end());
-  std::vector<char*> argv;
-  for (auto& a : all) argv.push_back(a.data());
-  argv.push_back(nullptr);
-  posix_spawn_file_actions_t fa;
-  posix_spawn_file_actions_init(&fa);
-  posix_spawn_file_actions_addopen(&fa, 1, (log + ".out").c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  posix_spawn_file_actions_addopen(&fa, 2, (log + ".err").c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  Spawned s;
-  if (posix_spawn(&s.pid, argv[0], &fa, nullptr, argv.data(), environ) != 0) s.pid = -1;
-  posix_spawn_file_actions_destroy(&fa);
-  return s;
-}
-
 TEST(Reliability, SigtermDuringALongBuildStopsAtOnce) {
   const std::string dir = temp_dir("sigterm_build");
   // 200 000 grains: drawing their hulls takes minutes.
@@ -288,21 +269,8 @@ TEST(Reliability, SigtermDuringALongBuildStopsAtOnce) {
   ASSERT_GT(p.pid, 0);
   std::this_thread::sleep_for(std::chrono::milliseconds(1500));
   kill(p.pid, SIGTERM);
-  const auto t0 = std::chrono::steady_clock::now();
-  int status = 0;
-  bool ended = false;
-  while (std::chrono::steady_clock::now() - t0 < std::chrono::seconds(10)) {
-    if (waitpid(p.pid, &status, WNOHANG) == p.pid) {
-      ended = true;
-      break;
-    }
-    std::this_thread::sleep_for(std::chrono::milliseconds(20));
-  }
-  if (!ended) {
-    kill(p.pid, SIGKILL);
-    waitpid(p.pid, &status, 0);
-  }
-  ASSERT_TRUE(ended) << "still building 10 s after SIGTERM";
+  const int status = wait_for(p.pid, 10.0);
+  ASSERT_NE(status, -1) << "still building 10 s after SIGTERM";
   ASSERT_TRUE(WIFEXITED(status));
   EXPECT_EQ(WEXITSTATUS(status), 143) << read_file(dir + "/log.err");
   EXPECT_FALSE(fs::exists(dir + "/out/summary.json"));
@@ -318,21 +286,8 @@ TEST(Reliability, SigtermInsideALongStepStopsWithinTheGrace) {
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
   std::this_thread::sleep_for(std::chrono::milliseconds(500));
   kill(p.pid, SIGTERM);
-  const auto t0 = std::chrono::steady_clock::now();
-  int status = 0;
-  bool ended = false;
-  while (std::chrono::steady_clock::now() - t0 < std::chrono::seconds(20)) {
-    if (waitpid(p.pid, &status, WNOHANG) == p.pid) {
-      ended = true;
-      break;
-    }
-    std::this_thread::sleep_for(std::chrono::milliseconds(20));
-  }
-  if (!ended) {
-    kill(p.pid, SIGKILL);
-    waitpid(p.pid, &status, 0);
-  }
-  ASSERT_TRUE(ended) << "still inside the step 20 s after SIGTERM";
+  const int status = wait_for(p.pid, 20.0);
+  ASSERT_NE(status, -1) << "still inside the step 20 s after SIGTERM";
   ASSERT_TRUE(WIFEXITED(status));
   EXPECT_EQ(WEXITSTATUS(status), 143) << read_file(dir + "/log.err");
   EXPECT_NE(read_file(dir + "/log.err").find("did not end within 5 s"), std::string::npos);
