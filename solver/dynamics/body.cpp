@@ -1,5 +1,7 @@
 #include "solver/dynamics/body.h"
 
+#include <cmath>
+
 namespace crush {
 
 Mat3 Body::inverse_inertia_world() const {
@@ -37,7 +39,7 @@ bool make_body(const ConvexPolyhedron& shape_in_world, double density, Body& bod
   // Diagonal of the body-frame inertia (exact up to rounding: the frame is the principal one).
   const Mat3 ib = r.transpose() * mp.inertia * r;
   body.inertia = ib.diagonal();
-  body.radius = shape->max_distance_from(Vec3::Zero());
+  body.radius = std::sqrt(shape->origin_radius_squared());   // = max_distance_from(0), kept from construction
   body.diameter = 2.0 * body.radius;
   body.pose.rotation = Quat(r);
   body.pose.rotation.normalize();

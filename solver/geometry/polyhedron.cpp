@@ -169,7 +169,7 @@ ConvexPolyhedron ConvexPolyhedron::transformed(const Pose& pose) const {
 
 GeometryStatus ConvexPolyhedron::adopt_face_planes(const std::vector<Vec3>& normals, const std::vector<double>& offsets) {
   if (normals.size() != face_normal_.size() || offsets.size() != face_offset_.size()) return GeometryStatus::kInvalidInput;
-  const double d = 2.0 * max_distance_from(Vec3::Zero()) + 1e-300;
+  const double d = 2.0 * std::sqrt(origin_radius2_) + 1e-300;
   for (std::size_t f = 0; f < normals.size(); ++f) {
     if (!normals[f].allFinite() || !std::isfinite(offsets[f])) return GeometryStatus::kInvalidInput;
     if ((normals[f] - face_normal_[f]).norm() > tol::kStoredPlaneMatch) return GeometryStatus::kInvalidInput;
