@@ -10,6 +10,8 @@
 //   never         no breakage.
 //
 //   multi_fragment as paper, but one event makes k wedge fragments (BreakDecision::cells).
+//   split_cell    Gladkyy & Kuna (2017) as YADE's SplitPolyMohrCoulomb: the plane of stress_plane and the
+//                 Weibull size by volume, V/V0 (rule_split_cell.cpp says what YADE does, with lines).
 //
 // Adding a rule: write solver/breakage/rule_<name>.cpp defining `RuleRegistration register_<name>_rule()`
 // (its name, a one-line description, a factory and the parameters it declares) and add the line
