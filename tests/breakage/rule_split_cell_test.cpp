@@ -52,8 +52,9 @@ bool yade_breaks(double s1, double s3, double sigma_cd, double sigma_cz, double 
 // closer than a rounding error to a surface are not compared).
 double yade_margin(double s1, double s3, double sigma_cd, double sigma_cz, double factor) {
   const double c = sigma_cd * factor, t = sigma_cz * factor;
-  return std::min({std::abs(-s3 - c), std::abs(s1 - t), std::abs(std::abs(s1 - sigma_cz / sigma_cd * s3) - t),
-                   std::abs(s1), std::abs(s3)}) / t;
+  const double m = std::min({std::abs(-s3 - c), std::abs(s1 - t), std::abs(std::abs(s1 - sigma_cz / sigma_cd * s3) - t),
+                             std::abs(s1), std::abs(s3)});
+  return m / t;
 }
 
 TEST(SplitCellRule, RegisteredWithItsParameter) {
@@ -131,7 +132,8 @@ TEST(SplitCellRule, PlaneIsStressPlanesAndDiffersFromPaperOnlyByTheShapeTerm) {
 // origin of its frame) leaves every vertex of child [0] on n . (x - c) <= 0 and every cut-polygon vertex
 // on n . (x - c) = 0 (to 1e-12 of the grain size); the two children have the parent's volume.
 TEST(SplitCellRule, PlaneThroughTheCentroid) {
-  const ConvexPolyhedron shape = test::make_box(1.4, 1.0, 0.8, Vec3(3.0, -2.0, 5.0), Quat(Eigen::AngleAxisd(0.4, Vec3(1, 1, 0).normalized())));
+  const ConvexPolyhedron shape =
+      test::make_box(1.4, 1.0, 0.8, Vec3(3.0, -2.0, 5.0), Quat(Eigen::AngleAxisd(0.4, Vec3(1, 1, 0).normalized())));
   const GrainState g = make_grain_state(shape, 0);
   const Vec3 c = g.measures.mass.centroid;
   ASSERT_GT(c.norm(), 5.0);
@@ -158,10 +160,13 @@ TEST(SplitCellRule, UnloadedGrainIsNotSplit) {
   EXPECT_EQ(zero.ratio, 0.0);
   // Just below and just above the compressive strength (near-uniaxial compression, all principal stresses
   // negative: compression mode).
-  const double crit = test::table1_strength().sigma_C * volume_weibull_factor(g.measures.mass.volume, test::table1_strength());
+  const double crit =
+      test::table1_strength().sigma_C * volume_weibull_factor(g.measures.mass.volume, test::table1_strength());
   const Vec3 shape_of_load(-1e-3, -2e-3, -1.0);
-  const BreakDecision below = split_cell().decide(g, test::stress_with_axes((1 - 1e-9) * crit * shape_of_load, test_axes()), rng);
-  const BreakDecision above = split_cell().decide(g, test::stress_with_axes((1 + 1e-9) * crit * shape_of_load, test_axes()), rng);
+  const BreakDecision below =
+      split_cell().decide(g, test::stress_with_axes((1 - 1e-9) * crit * shape_of_load, test_axes()), rng);
+  const BreakDecision above =
+      split_cell().decide(g, test::stress_with_axes((1 + 1e-9) * crit * shape_of_load, test_axes()), rng);
   EXPECT_FALSE(below.breaks) << below.ratio;
   EXPECT_TRUE(above.breaks) << above.ratio;
   EXPECT_EQ(above.mode, FailureMode::kCompression);
@@ -260,8 +265,8 @@ TEST(SplitCellRule, YadeFailureRegimesAgreeAtTableOneStrengths) {
         const StressState st = test::stress_with_axes(Vec3(s1, 0.5 * (s1 + s3), s3), Mat3::Identity());
         const BreakDecision d = r.rule->decide(g, st, rng);
         ASSERT_EQ(d.status, BreakageStatus::kOk);
-        EXPECT_EQ(d.breaks, yade_breaks(s1, s3, C, T, factor)) << "tc " << tc << " s1 " << s1 / (C * factor)
-                                                                << " s3 " << s3 / (C * factor);
+        EXPECT_EQ(d.breaks, yade_breaks(s1, s3, C, T, factor))
+            << "tc " << tc << " s1 " << s1 / (C * factor) << " s3 " << s3 / (C * factor);
         ++compared;
         broken += d.breaks;
       }
