@@ -521,6 +521,13 @@ std::vector<Key> make_keys() {
                             "Gauss-Seidel tolerance of the pour; 0: solver.gs_tolerance"));
   keys.push_back(integer_key("deposition.gs_max_iterations", CRUSH_ACC(deposition.gs_max_iterations), 0, INT_MAX, "-",
                              "Gauss-Seidel sweep cap of the pour; 0: solver.gs_max_iterations"));
+  keys.push_back(enum_key("deposition.method", CRUSH_ACC(deposition.method),
+                          std::vector<std::pair<std::string, DepositionMethod>>{
+                              {"solver", DepositionMethod::kSolver},
+                              {"gauss_seidel", DepositionMethod::kGaussSeidel},
+                              {"prox_newton", DepositionMethod::kProxNewton}},
+                          "contact-solve method of the pour; solver: solver.method (deposition.gs_tolerance and "
+                          "gs_max_iterations apply to either)"));
   // [breakage]
   keys.push_back(bool_key("breakage.enabled", CRUSH_ACC(breakage.enabled), "grains break, by breakage.rule"));
   {

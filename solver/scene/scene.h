@@ -89,6 +89,9 @@ struct TimeSpec {
   std::int64_t max_steps = 20000000;  // < 0: no limit; the default is a safety limit (README, "Run limits")
 };
 
+// The contact-solve method of the pour: the loading's (solver.method), or one of its own.
+enum class DepositionMethod : std::uint8_t { kSolver = 0, kGaussSeidel, kProxNewton };
+
 struct DepositionSpec {
   bool enabled = true;
   double max_time = 1.0;                   // s
@@ -100,6 +103,9 @@ struct DepositionSpec {
   double dt = 0.0;
   double gs_tolerance = 0.0;
   int gs_max_iterations = 0;
+  // The method of the pour (kSolver: solver.method). A pour by Gauss-Seidel and a loading by prox_newton give
+  // the loading solves of several settings one and the same deposit.
+  DepositionMethod method = DepositionMethod::kSolver;
 };
 
 struct BreakageSpec {

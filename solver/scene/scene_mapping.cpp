@@ -7,6 +7,9 @@ PhaseSolverSettings phase_solver_settings(const Scene& scene, Phase phase) {
   const DepositionSpec& d = scene.deposition;
   PhaseSolverSettings s;
   s.dt = pour && d.dt > 0.0 ? d.dt : scene.time.dt;
+  s.method = scene.solver.method;
+  if (pour && d.method == DepositionMethod::kGaussSeidel) s.method = FrictionMethod::kGaussSeidel;
+  if (pour && d.method == DepositionMethod::kProxNewton) s.method = FrictionMethod::kProxNewton;
   s.gs_tolerance = pour && d.gs_tolerance > 0.0 ? d.gs_tolerance : scene.solver.gs_tolerance;
   s.gs_max_iterations = pour && d.gs_max_iterations > 0 ? d.gs_max_iterations : scene.solver.gs_max_iterations;
   return s;
@@ -14,6 +17,7 @@ PhaseSolverSettings phase_solver_settings(const Scene& scene, Phase phase) {
 
 void apply_phase_settings(const PhaseSolverSettings& settings, WorldParams& params) {
   params.dt = settings.dt;
+  params.solver_method = settings.method;
   params.gs_tolerance = settings.gs_tolerance;
   params.gs_max_iterations = settings.gs_max_iterations;
 }
@@ -30,7 +34,6 @@ WorldParams world_params(const Scene& scene, Phase phase) {
   p.warm_start = scene.solver.warm_start;
   p.narrow_phase.warm_start = scene.solver.warm_start;
   p.threads = scene.solver.threads;
-  p.solver_method = scene.solver.method;
   p.gs_order = scene.solver.gs_order;
   p.newton_warmup_tolerance = scene.solver.newton_warmup_tolerance;
   p.newton_warmup_sweeps = scene.solver.newton_warmup_sweeps;

@@ -18,11 +18,13 @@
 
 namespace crush {
 
-// The time step and the Gauss-Seidel tolerance and cap of a phase: the pour's own deposition.dt,
-// deposition.gs_tolerance and deposition.gs_max_iterations where they are set (> 0), the loading values
-// time.dt, solver.gs_tolerance and solver.gs_max_iterations otherwise (and in every other phase).
+// The time step, the contact-solve method and its tolerance and cap of a phase: the pour's own
+// deposition.dt, deposition.method, deposition.gs_tolerance and deposition.gs_max_iterations where they are
+// set (> 0, not "solver"), the loading values time.dt, solver.method, solver.gs_tolerance and
+// solver.gs_max_iterations otherwise (and in every other phase).
 struct PhaseSolverSettings {
   double dt = kUnset;             // s
+  FrictionMethod method = FrictionMethod::kGaussSeidel;
   double gs_tolerance = kUnset;   // relative residual
   int gs_max_iterations = 0;
 };

@@ -112,6 +112,7 @@ settle_steps = 7
 dt = 2e-4
 gs_tolerance = 1e-3
 gs_max_iterations = 77
+method = "prox_newton"
 [breakage]
 enabled = true
 rule = "random_pf"
@@ -200,6 +201,7 @@ TEST(SceneFile, EveryKeyIsRead) {
   EXPECT_EQ(s.deposition.dt, 2e-4);
   EXPECT_EQ(s.deposition.gs_tolerance, 1e-3);
   EXPECT_EQ(s.deposition.gs_max_iterations, 77);
+  EXPECT_EQ(s.deposition.method, DepositionMethod::kProxNewton);
   EXPECT_TRUE(s.breakage.enabled);
   EXPECT_EQ(s.breakage.rule, "random_pf");
   EXPECT_EQ(s.breakage.sigma_C, 1e7);

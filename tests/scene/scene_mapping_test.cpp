@@ -42,6 +42,7 @@ Scene distinct_scene() {
   s.deposition.dt = 4e-4;
   s.deposition.gs_tolerance = 2e-3;
   s.deposition.gs_max_iterations = 55;
+  s.deposition.method = DepositionMethod::kGaussSeidel;
   s.loading.mode = LoadingMode::kForce;
   s.loading.rate = 1234.0;
   s.loading.plate_mass_kg = 0.02;
@@ -90,6 +91,8 @@ TEST(SceneMapping, ThePourHasItsOwnSettingsWhereSet) {
   EXPECT_EQ(pour.dt, 4e-4);
   EXPECT_EQ(pour.gs_tolerance, 2e-3);
   EXPECT_EQ(pour.gs_max_iterations, 55);
+  EXPECT_EQ(pour.solver_method, FrictionMethod::kGaussSeidel);
+  EXPECT_EQ(world_params(s, Phase::kLoading).solver_method, FrictionMethod::kProxNewton);
   // Everything else as in loading.
   EXPECT_EQ(pour.friction, 0.45);
   EXPECT_EQ(pour.theta, 0.75);
@@ -97,22 +100,30 @@ TEST(SceneMapping, ThePourHasItsOwnSettingsWhereSet) {
   Scene z = s;
   z.deposition.dt = 0.0;
   z.deposition.gs_max_iterations = 0;
+  z.deposition.method = DepositionMethod::kSolver;
   const PhaseSolverSettings mixed = phase_solver_settings(z, Phase::kDeposition);
   EXPECT_EQ(mixed.dt, 1.5e-5);
   EXPECT_EQ(mixed.gs_tolerance, 2e-3);
   EXPECT_EQ(mixed.gs_max_iterations, 777);
+  EXPECT_EQ(mixed.method, FrictionMethod::kProxNewton);
+  z.solver.method = FrictionMethod::kGaussSeidel;
+  z.deposition.method = DepositionMethod::kProxNewton;
+  EXPECT_EQ(phase_solver_settings(z, Phase::kDeposition).method, FrictionMethod::kProxNewton);
+  EXPECT_EQ(phase_solver_settings(z, Phase::kLoading).method, FrictionMethod::kGaussSeidel);
   // After the pour (loading, and a stopped run) always the loading values.
   for (Phase ph : {Phase::kLoading, Phase::kDone}) {
     const PhaseSolverSettings l = phase_solver_settings(s, ph);
     EXPECT_EQ(l.dt, 1.5e-5);
     EXPECT_EQ(l.gs_tolerance, 3e-7);
     EXPECT_EQ(l.gs_max_iterations, 777);
+    EXPECT_EQ(l.method, FrictionMethod::kProxNewton);
   }
   WorldParams p;
   apply_phase_settings(phase_solver_settings(s, Phase::kDeposition), p);
   EXPECT_EQ(p.dt, 4e-4);
   EXPECT_EQ(p.gs_tolerance, 2e-3);
   EXPECT_EQ(p.gs_max_iterations, 55);
+  EXPECT_EQ(p.solver_method, FrictionMethod::kGaussSeidel);
 }
 
 TEST(SceneMapping, WallParamsFromTheirKeys) {
