@@ -107,6 +107,38 @@ void BM_DepositedPackingStep(benchmark::State& state) {
 }
 BENCHMARK(BM_DepositedPackingStep)->Arg(100)->Arg(1000)->Arg(10000)->Unit(benchmark::kMillisecond)->Iterations(3);
 
+// The same step converged: solver.method = prox_newton at the same 1e-6 (Gauss-Seidel warm-up, then
+// proximal Newton steps, at most 200 Newton iterations a step, the scene default), from the same state. The
+// cost per step against the point count that issue 13 asks for (10^3, 10^4 points here; the 10 000-grain
+// packing, ~10^5 points, takes its pour alone beyond what this machine's runs allow and is left out).
+// Counters as above, plus newton (Newton iterations per step).
+void BM_DepositedPackingStepConverged(benchmark::State& state) {
+  const int n = static_cast<int>(state.range(0));
+  Packing& p = packing(n);
+  if (!p.ok) {
+    state.SkipWithError("packing build failed");
+    return;
+  }
+  World w = *p.world;
+  w.mutable_params().solver_method = FrictionMethod::kProxNewton;
+  w.step();  // first step outside the timing, as above
+  double newton = 0.0, capped = 0.0, contacts = 0.0;
+  for (auto _ : state) {
+    const StepStats st = w.step();
+    newton += st.newton_iterations;
+    capped += st.status == StepStatus::kNotConverged ? 1.0 : 0.0;
+    contacts += st.contacts;
+  }
+  const double it = static_cast<double>(state.iterations());
+  state.SetItemsProcessed(state.iterations());
+  state.counters["grains"] = n;
+  state.counters["contacts"] = contacts / it;
+  state.counters["newton"] = newton / it;
+  state.counters["not_converged"] = capped / it;
+  state.counters["coordination"] = coordination(w);
+}
+BENCHMARK(BM_DepositedPackingStepConverged)->Arg(100)->Arg(1000)->Unit(benchmark::kMillisecond)->Iterations(3);
+
 // Cost of one Gauss-Seidel sweep per contact point inside the world: the same step taken from the same
 // state with 1 and with 1 + K sweeps (tolerance 0, so the cap decides), (t_{1+K} - t_1) / (K contacts).
 void BM_WorldSweepCostPerContact(benchmark::State& state) {
