@@ -53,6 +53,7 @@ class BodyOperator {
   explicit BodyOperator(const BodyForm& form);
   int contacts() const { return static_cast<int>(links_.size()); }
   int bodies() const { return form_.bodies; }
+  const BodyForm& form() const { return form_; }
   const Mat3& diagonal(int c) const { return diag_[static_cast<std::size_t>(c)]; }
 
   // Gauss-Seidel state: v = M^-1 H^T r (per body, kept current by apply()) and u, current after refresh().
@@ -64,6 +65,7 @@ class BodyOperator {
     return u;
   }
   // The GS loop passes u; in this form the change goes to the bodies (u is refreshed after the sweep).
+  // Touches only v of the contact's own bodies: contacts on disjoint bodies may apply concurrently.
   void apply(int c, const Vec3& delta, Eigen::VectorXd& /*u*/) {
     const Link& l = links_[static_cast<std::size_t>(c)];
     v_[static_cast<std::size_t>(l.b0)].noalias() += l.MJt0 * delta;

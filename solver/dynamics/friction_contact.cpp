@@ -2,9 +2,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <type_traits>
 
 #include <Eigen/Cholesky>
 
+#include "solver/dynamics/contact_colouring.h"
 #include "solver/dynamics/delassus_operator.h"
 #include "solver/dynamics/friction_tolerances.h"
 
@@ -25,6 +27,7 @@ const char* to_string(SweepOrder o) {
   switch (o) {
     case SweepOrder::kForward: return "forward";
     case SweepOrder::kSymmetric: return "symmetric";
+    case SweepOrder::kColoured: return "coloured";
   }
   return "unknown";
 }
@@ -199,6 +202,22 @@ void compute_velocity(const FrictionContactProblem& p, const Eigen::VectorXd& r,
   }
 }
 
+namespace {
+
+// The error of fc3d_error_given_velocity from its per-contact terms, summed in contact order (so the same
+// bits however the terms were computed).
+double fc3d_error_from_terms(const FrictionContactProblem& p, const std::vector<double>& terms,
+                             const Eigen::VectorXd& r, const Eigen::VectorXd& u) {
+  double sum = 0.0;
+  for (int c = 0; c < p.contacts; ++c) sum += terms[static_cast<std::size_t>(c)];
+  double error = std::sqrt(sum);
+  const double scale = std::max(p.q.norm(), std::max(r.norm(), u.norm()));
+  if (scale > tol::kErrorNormFloor) error /= scale;
+  return error;
+}
+
+}  // namespace
+
 double fc3d_error_given_velocity(const FrictionContactProblem& p, const Eigen::VectorXd& r,
                                  const Eigen::VectorXd& u) {
   double sum = 0.0;
@@ -318,11 +337,163 @@ void BodyOperator::product(const Eigen::VectorXd& x, Eigen::VectorXd& y) const {
   }
 }
 
+// ------------------------------------------------------------------ coloured Gauss-Seidel (body form)
+namespace {
+
+// A colour with fewer contacts than this is not split over threads: a barrier costs about 1-2 us here
+// and a local solve 0.1-0.2 us, so below ~64 contacts the split gains less than the barrier costs.
+// Consecutive small colours (and the overflow set) form one serial stage with one barrier.
+constexpr int kMinParallelColourSize = 64;
+
+// The sweep sequence of kColoured: the overflow set, then colour 0, 1, ...; as stages, each either a
+// colour split over the threads (parallel) or a run of contacts solved in sequence by one thread.
+struct ColouredSchedule {
+  std::vector<int> sequence;   // every contact once
+  struct Stage {
+    int begin, end;
+    bool parallel;
+  };
+  std::vector<Stage> stages;
+  bool any_parallel = false;
+};
+
+ColouredSchedule coloured_schedule(const ContactColouring& col) {
+  ColouredSchedule s;
+  s.sequence = col.overflow;
+  auto serial_stage = [&s](int begin, int end) {
+    if (begin == end) return;
+    if (!s.stages.empty() && !s.stages.back().parallel) s.stages.back().end = end;   // merge with the last run
+    else s.stages.push_back({begin, end, false});
+  };
+  serial_stage(0, static_cast<int>(s.sequence.size()));
+  for (int k = 0; k < col.colours(); ++k) {
+    const int begin = static_cast<int>(s.sequence.size());
+    s.sequence.insert(s.sequence.end(), col.order.begin() + col.colour_start[static_cast<std::size_t>(k)],
+                      col.order.begin() + col.colour_start[static_cast<std::size_t>(k) + 1]);
+    const int end = static_cast<int>(s.sequence.size());
+    if (end - begin >= kMinParallelColourSize) {
+      s.stages.push_back({begin, end, true});
+      s.any_parallel = true;
+    } else {
+      serial_stage(begin, end);
+    }
+  }
+  return s;
+}
+
+// One sweep visits the stages forward (even sweeps) or backward (odd sweeps: the stages in reverse, a
+// serial stage's contacts in reverse; the order within a parallel stage does not matter). Every contact's
+// local solve reads the state left by the stages before its own, so the iterates are the same for any
+// thread count. A local solve that fails (invalid, non-finite) leaves its contact unchanged; the sweep is
+// finished and the solve returns kNumericalFailure.
+GaussSeidelResult coloured_gauss_seidel(const FrictionContactProblem& p, const GaussSeidelOptions& opt,
+                                        BodyOperator& op, const std::vector<LocalCoulombBlock>& local,
+                                        std::vector<double>& sigma_hint, Eigen::VectorXd& r, Eigen::VectorXd& u) {
+  GaussSeidelResult res;
+  const int m = p.contacts;
+  const ContactColouring col = colour_contacts(op.form(), m);
+  res.colours = col.colours();
+  res.overflow_contacts = static_cast<int>(col.overflow.size());
+  const ColouredSchedule sched = coloured_schedule(col);
+  op.begin(p.q, r, u);
+  res.error = fc3d_error_given_velocity(p, r, u);
+  ++res.full_error_checks;
+  if (res.error <= opt.tolerance) {
+    res.status = GaussSeidelStatus::kConverged;
+    return res;
+  }
+
+  const bool relax = opt.relaxation != 1.0;
+  const double omega = opt.relaxation;
+  const int threads = std::max(1, opt.threads);
+  const bool parallel = threads > 1 && sched.any_parallel;
+  std::vector<double> terms(static_cast<std::size_t>(m), 0.0);   // per-contact error terms
+  // Returns false when the local solve failed (the contact is left as it was).
+  auto update = [&](int c, long long& not_converged) {
+    const LocalCoulombBlock& blk = local[static_cast<std::size_t>(c)];
+    const Vec3 r_old = r.segment<3>(3 * c);
+    const Vec3 b = op.velocity(c, u, p.q) - blk.W * r_old;
+    Vec3 r_new;
+    const LocalStatus ls = solve_local_coulomb(blk, b, r_new, nullptr, &sigma_hint[static_cast<std::size_t>(c)]);
+    if (ls == LocalStatus::kNotConverged) ++not_converged;
+    if (ls == LocalStatus::kInvalidInput || !r_new.allFinite()) return false;
+    if (relax) r_new = project_on_coulomb_cone(omega * r_new + (1.0 - omega) * r_old, blk.mu);
+    const Vec3 delta = r_new - r_old;
+    if (delta(0) != 0.0 || delta(1) != 0.0 || delta(2) != 0.0) {
+      op.apply(c, delta, u);
+      r.segment<3>(3 * c) = r_new;
+    }
+    return true;
+  };
+
+  res.status = GaussSeidelStatus::kMaxSweeps;
+  const int n_stages = static_cast<int>(sched.stages.size());
+  for (int sweep = 0; sweep < opt.max_sweeps; ++sweep) {
+    const bool forward = sweep % 2 == 0;
+    int failed = 0;
+    long long not_converged = 0;
+#pragma omp parallel num_threads(threads) if (parallel)
+    {
+      long long mine = 0;
+      bool ok = true;
+      for (int t = 0; t < n_stages; ++t) {
+        const ColouredSchedule::Stage& st = sched.stages[static_cast<std::size_t>(forward ? t : n_stages - 1 - t)];
+        if (st.parallel) {
+#pragma omp for schedule(static)
+          for (int k = st.begin; k < st.end; ++k) ok = update(sched.sequence[static_cast<std::size_t>(k)], mine) && ok;
+        } else {
+#pragma omp single
+          for (int k = 0; k < st.end - st.begin; ++k)
+            ok = update(sched.sequence[static_cast<std::size_t>(forward ? st.begin + k : st.end - 1 - k)], mine) && ok;
+        }
+      }
+      // u from the body velocities and the error terms, per contact.
+#pragma omp for schedule(static)
+      for (int c = 0; c < m; ++c) {
+        u.segment<3>(3 * c) = op.velocity(c, u, p.q);
+        terms[static_cast<std::size_t>(c)] =
+            local_coulomb_error_squared(r.segment<3>(3 * c), u.segment<3>(3 * c), p.mu[static_cast<std::size_t>(c)]);
+      }
+#pragma omp atomic
+      not_converged += mine;   // integers: the same sum in any order
+      if (!ok) {
+#pragma omp atomic write
+        failed = 1;
+      }
+    }
+    res.local_not_converged += not_converged;
+    res.sweeps = sweep + 1;
+    const double cheap = fc3d_error_from_terms(p, terms, r, u);
+    if (failed || !std::isfinite(cheap)) {
+      res.status = GaussSeidelStatus::kNumericalFailure;
+      op.begin(p.q, r, u);
+      res.error = fc3d_error_given_velocity(p, r, u);
+      return res;
+    }
+    if (cheap <= opt.tolerance || sweep + 1 == opt.max_sweeps) {
+      op.begin(p.q, r, u);
+      ++res.full_error_checks;
+      res.error = fc3d_error_given_velocity(p, r, u);
+      if (res.error <= opt.tolerance) {
+        res.status = GaussSeidelStatus::kConverged;
+        return res;
+      }
+    }
+  }
+  return res;
+}
+
+}  // namespace
+
 // ------------------------------------------------------------------ Gauss-Seidel, once for both forms
 template <class Op>
 GaussSeidelResult gauss_seidel(const FrictionContactProblem& p, const GaussSeidelOptions& opt, Op& op,
                                const std::vector<LocalCoulombBlock>& local, std::vector<double>& sigma_hint,
                                Eigen::VectorXd& r, Eigen::VectorXd& u) {
+  if constexpr (std::is_same_v<Op, BodyOperator>) {
+    if (opt.order == SweepOrder::kColoured) return coloured_gauss_seidel(p, opt, op, local, sigma_hint, r, u);
+  }
+  // kForward, kSymmetric, and kColoured on the local form (no body information: the kSymmetric order).
   GaussSeidelResult res;
   const int m = p.contacts;
   op.begin(p.q, r, u);
@@ -418,7 +589,7 @@ GaussSeidelResult solve_gauss_seidel(const FrictionContactProblem& p, const Gaus
   GaussSeidelResult res;
   res.problem_status = validate(p);
   if (res.problem_status != ProblemStatus::kOk || !(opt.tolerance >= 0.0) || opt.max_sweeps < 0 ||
-      !(opt.relaxation > 0.0 && opt.relaxation < 2.0)) {
+      !(opt.relaxation > 0.0 && opt.relaxation < 2.0) || opt.threads < 1) {
     res.status = GaussSeidelStatus::kInvalidInput;
     return res;
   }

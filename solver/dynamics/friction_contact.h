@@ -104,6 +104,12 @@ double fc3d_error_given_velocity(const FrictionContactProblem& problem, const Ei
 enum class SweepOrder : std::uint8_t {
   kForward = 0,   // 0, 1, ..., m-1 every sweep (Siconos NSGS)
   kSymmetric,     // forward and backward sweeps alternate (load travels both ways along a chain)
+  // Body form: the contacts by colours of the body-conflict graph (contact_colouring.h), the contacts of
+  // one colour touching disjoint bodies, so each colour's local solves run on `threads` OpenMP threads;
+  // the contacts of hub bodies (the plates) first, serially. The sequence (overflow set, colour 0, 1, ...)
+  // is run backwards on odd sweeps, as kSymmetric does. The same bits for any thread count. The local form
+  // has no body information: there kColoured runs the kSymmetric order, serially.
+  kColoured,
 };
 const char* to_string(SweepOrder o);
 
@@ -118,6 +124,9 @@ struct GaussSeidelOptions {
   // Symmetric sweeps were worse on all three FCLIB files (1962, 91, 90 sweeps at omega 1, against 2302, 32,
   // 34 forward); offered for the world's chains of grains, where they are measured separately.
   SweepOrder order = SweepOrder::kForward;
+  // OpenMP threads of the kColoured sweeps (body form); the other orders and the local form run serially.
+  // The result does not depend on it.
+  int threads = 1;
 };
 
 enum class GaussSeidelStatus : std::uint8_t {
@@ -136,6 +145,9 @@ struct GaussSeidelResult {
   int full_error_checks = 0;        // products u = W r + q done to confirm convergence
   long long local_not_converged = 0;  // local solves that hit their cap (their last iterate was used)
   int bad_block = -1;               // first contact whose diagonal block was rejected
+  // kColoured on a body form: the colours and the contacts of the serial overflow set (else 0).
+  int colours = 0;
+  int overflow_contacts = 0;
 };
 
 // Convergence criterion: after every sweep the error is evaluated on the current u (local form: kept up to

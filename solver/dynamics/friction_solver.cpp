@@ -60,7 +60,7 @@ FrictionSolverResult solve_friction_contact(const FrictionContactProblem& proble
   FrictionSolverResult out;
   out.problem_status = validate(problem);
   if (out.problem_status != ProblemStatus::kOk || !(options.tolerance >= 0.0) || options.max_sweeps < 0 ||
-      options.warmup_sweeps < 0 || options.max_newton_iterations < 0 ||
+      options.warmup_sweeps < 0 || options.max_newton_iterations < 0 || options.threads < 1 ||
       !(options.relaxation > 0.0 && options.relaxation < 2.0)) {
     out.status = FrictionSolveStatus::kInvalidInput;
     return out;
@@ -75,6 +75,7 @@ FrictionSolverResult solve_friction_contact(const FrictionContactProblem& proble
   gs.warm_start = options.warm_start;
   gs.relaxation = options.relaxation;
   gs.order = options.order;
+  gs.threads = options.threads;
   const GaussSeidelResult g = solve_gauss_seidel(problem, gs, r, u);
   out.status = from_gs(g.status);
   out.problem_status = g.problem_status;

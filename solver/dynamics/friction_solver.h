@@ -44,6 +44,9 @@ struct FrictionSolverOptions {
   int max_sweeps = 100000;      // one sweep = one local solve per contact
   double relaxation = 1.0;      // r_c <- P_K(omega r_c_new + (1 - omega) r_c_old); 1 = plain
   SweepOrder order = SweepOrder::kForward;
+  // OpenMP threads of the kColoured sweeps on a body form (>= 1); the other orders run serially. The
+  // result is the same for any count.
+  int threads = 1;
   // kProxNewton: the Gauss-Seidel warm-up stops at this error or after this many sweeps, whichever first.
   double warmup_tolerance = 1e-4;
   int warmup_sweeps = 50;

@@ -335,6 +335,7 @@ bool warm_up(Solve<Op>& S) {
   gs.max_sweeps = S.opt.warmup_sweeps;
   gs.relaxation = S.opt.relaxation;
   gs.order = S.opt.order;
+  gs.threads = S.opt.threads;
   const GaussSeidelResult warm = detail::gauss_seidel(p, gs, S.op, local, sigma_hint, S.r, S.u);
   S.res.sweeps = warm.sweeps;
   S.res.local_not_converged = warm.local_not_converged;
