@@ -666,9 +666,11 @@ std::vector<Key> make_keys() {
                              "Gauss-Seidel sweeps per step at most (steps that reach it are counted, not hidden)"));
   keys.push_back(enum_key("solver.gs_order", CRUSH_ACC(solver.gs_order),
                           std::vector<std::pair<std::string, SweepOrder>>{{"forward", SweepOrder::kForward},
-                                                                          {"symmetric", SweepOrder::kSymmetric}},
-                          "Gauss-Seidel sweep order: forward (as Siconos NSGS) or symmetric (forward and backward "
-                          "alternate)"));
+                                                                          {"symmetric", SweepOrder::kSymmetric},
+                                                                          {"coloured", SweepOrder::kColoured}},
+                          "Gauss-Seidel sweep order: forward (as Siconos NSGS), symmetric (forward and backward "
+                          "alternate) or coloured (by colours of contacts on disjoint bodies, each colour on "
+                          "solver.threads threads, the plates' contacts serially; direction alternates)"));
   keys.push_back(number_key("solver.newton_warmup_tolerance", CRUSH_ACC(solver.newton_warmup_tolerance),
                             Range::kPositive, "-",
                             "prox_newton: the Gauss-Seidel warm-up stops at this error (or newton_warmup_sweeps)"));
@@ -694,7 +696,7 @@ std::vector<Key> make_keys() {
                           "start from the last step's impulses and common planes of persistent contacts"));
   // At most 1024: libgomp crashed in GOMP_parallel at 100000 (issue 16), and 1000 already ran 200x slower.
   keys.push_back(integer_key("solver.threads", CRUSH_ACC(solver.threads), 1, 1024, "-",
-                             "OpenMP threads of the contact detection (results identical)"));
+                             "OpenMP threads of the contact detection and of coloured Gauss-Seidel sweeps (results identical)"));
   keys.push_back(number_key("solver.overlap_recovery", CRUSH_ACC(solver.overlap_recovery), Range::kUnitInterval, "-",
                             "fraction of an existing overlap removed per step; 0: held, not pushed out"));
   return keys;

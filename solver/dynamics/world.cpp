@@ -502,6 +502,7 @@ void World::solve_contacts(StepStats& stats) {
   o.max_sweeps = params_.gs_max_iterations;
   o.relaxation = params_.gs_relaxation;
   o.order = params_.gs_order;
+  o.threads = std::max(1, params_.threads);   // used by SweepOrder::kColoured only (same bits for any count)
   o.warm_start = true;   // r holds the remembered impulses (zero without warm start)
   o.warmup_tolerance = params_.newton_warmup_tolerance;
   o.warmup_sweeps = params_.newton_warmup_sweeps;

@@ -104,7 +104,7 @@ struct WorldParams {
   double gs_relaxation = 1.0;
   bool brute_force_pairs = false;        // all pairs instead of a broad phase (for a handful of bodies)
   bool warm_start = false;               // impulses of persistent contacts from the last step
-  int threads = 1;                       // OpenMP threads for contact detection (results identical)
+  int threads = 1;                       // OpenMP threads: contact detection, kColoured sweeps (results identical)
   CommonPlaneOptions narrow_phase{};
   // The contact solve (solver/dynamics/friction_solver.h): method, sweep order, and the Newton method's
   // warm-up and cap (set by the scene: solver.method, solver.gs_order, solver.newton_*).

@@ -160,7 +160,7 @@ struct SolverSpec {
   double contact_margin = 0.05;  // fraction of d
   bool brute_force_pairs = false;
   bool warm_start = true;
-  int threads = 1;
+  int threads = 1;               // OpenMP threads: contact detection and gs_order = kColoured sweeps
   double overlap_recovery = 0.0;
 };
 

@@ -396,6 +396,8 @@ TEST(SceneFile, SetOverrides) {
   EXPECT_EQ(s.breakage.rule, "random_pf");
   apply_override(s, "breakage.rule=never");  // a bare word is a string
   EXPECT_EQ(s.breakage.rule, "never");
+  apply_override(s, "solver.gs_order=coloured");
+  EXPECT_EQ(s.solver.gs_order, SweepOrder::kColoured);
   apply_override(s, "name=my scene 2");
   EXPECT_EQ(s.name, "my scene 2");
   apply_override(s, "name=123");  // a string key takes the text even when it reads as a number
