@@ -85,6 +85,9 @@ class BodyOperator {
   const Mat6& mass(int k) const { return mass_[static_cast<std::size_t>(k)]; }
   const Mat6& inverse_mass(int k) const { return form_.inverse_mass[static_cast<std::size_t>(k)]; }
   const std::vector<Vec6>& body_velocity() const { return v_; }
+  // For the coloured sweeps (friction_contact.cpp), which run the updates of apply() on their own copy of
+  // the links, laid out in sweep order.
+  std::vector<Vec6>& mutable_body_velocity() { return v_; }
 
  private:
   const BodyForm& form_;

@@ -408,11 +408,31 @@ GaussSeidelResult coloured_gauss_seidel(const FrictionContactProblem& p, const G
   const int threads = std::max(1, opt.threads);
   const bool parallel = threads > 1 && sched.any_parallel;
   std::vector<double> terms(static_cast<std::size_t>(m), 0.0);   // per-contact error terms
-  // Returns false when the local solve failed (the contact is left as it was).
-  auto update = [&](int c, long long& not_converged) {
-    const LocalCoulombBlock& blk = local[static_cast<std::size_t>(c)];
+  // The links and prepared blocks in sweep order: a sweep then streams through memory as the serial
+  // orders do (in contact order the colours would jump through ~750 bytes per contact; measured 1.4x
+  // slower per sweep on the 6130-contact CI bed). r, u and the slide hints stay in contact order.
+  const std::vector<int>& seq = sched.sequence;
+  std::vector<BodyOperator::Link> links(static_cast<std::size_t>(m));
+  std::vector<LocalCoulombBlock> blocks(static_cast<std::size_t>(m));
+  for (int k = 0; k < m; ++k) {
+    links[static_cast<std::size_t>(k)] = op.link(seq[static_cast<std::size_t>(k)]);
+    blocks[static_cast<std::size_t>(k)] = local[static_cast<std::size_t>(seq[static_cast<std::size_t>(k)])];
+  }
+  std::vector<Vec6>& v = op.mutable_body_velocity();
+  // u_c = q_c + J_c0 v_b0 + J_c1 v_b1 (as BodyOperator::velocity).
+  auto velocity = [&](int k, int c) {
+    const BodyOperator::Link& l = links[static_cast<std::size_t>(k)];
+    Vec3 uc = p.q.segment<3>(3 * c) + l.J0 * v[static_cast<std::size_t>(l.b0)];
+    if (l.b1 >= 0) uc.noalias() += l.J1 * v[static_cast<std::size_t>(l.b1)];
+    return uc;
+  };
+  // The local solve of the contact at sequence position k. Returns false when it failed (the contact is
+  // left as it was).
+  auto update = [&](int k, long long& not_converged) {
+    const int c = seq[static_cast<std::size_t>(k)];
+    const LocalCoulombBlock& blk = blocks[static_cast<std::size_t>(k)];
     const Vec3 r_old = r.segment<3>(3 * c);
-    const Vec3 b = op.velocity(c, u, p.q) - blk.W * r_old;
+    const Vec3 b = velocity(k, c) - blk.W * r_old;
     Vec3 r_new;
     const LocalStatus ls = solve_local_coulomb(blk, b, r_new, nullptr, &sigma_hint[static_cast<std::size_t>(c)]);
     if (ls == LocalStatus::kNotConverged) ++not_converged;
@@ -420,7 +440,9 @@ GaussSeidelResult coloured_gauss_seidel(const FrictionContactProblem& p, const G
     if (relax) r_new = project_on_coulomb_cone(omega * r_new + (1.0 - omega) * r_old, blk.mu);
     const Vec3 delta = r_new - r_old;
     if (delta(0) != 0.0 || delta(1) != 0.0 || delta(2) != 0.0) {
-      op.apply(c, delta, u);
+      const BodyOperator::Link& l = links[static_cast<std::size_t>(k)];
+      v[static_cast<std::size_t>(l.b0)].noalias() += l.MJt0 * delta;
+      if (l.b1 >= 0) v[static_cast<std::size_t>(l.b1)].noalias() += l.MJt1 * delta;
       r.segment<3>(3 * c) = r_new;
     }
     return true;
@@ -440,17 +462,17 @@ GaussSeidelResult coloured_gauss_seidel(const FrictionContactProblem& p, const G
         const ColouredSchedule::Stage& st = sched.stages[static_cast<std::size_t>(forward ? t : n_stages - 1 - t)];
         if (st.parallel) {
 #pragma omp for schedule(static)
-          for (int k = st.begin; k < st.end; ++k) ok = update(sched.sequence[static_cast<std::size_t>(k)], mine) && ok;
+          for (int k = st.begin; k < st.end; ++k) ok = update(k, mine) && ok;
         } else {
 #pragma omp single
-          for (int k = 0; k < st.end - st.begin; ++k)
-            ok = update(sched.sequence[static_cast<std::size_t>(forward ? st.begin + k : st.end - 1 - k)], mine) && ok;
+          for (int k = 0; k < st.end - st.begin; ++k) ok = update(forward ? st.begin + k : st.end - 1 - k, mine) && ok;
         }
       }
       // u from the body velocities and the error terms, per contact.
 #pragma omp for schedule(static)
-      for (int c = 0; c < m; ++c) {
-        u.segment<3>(3 * c) = op.velocity(c, u, p.q);
+      for (int k = 0; k < m; ++k) {
+        const int c = seq[static_cast<std::size_t>(k)];
+        u.segment<3>(3 * c) = velocity(k, c);
         terms[static_cast<std::size_t>(c)] =
             local_coulomb_error_squared(r.segment<3>(3 * c), u.segment<3>(3 * c), p.mu[static_cast<std::size_t>(c)]);
       }
