@@ -408,22 +408,44 @@ GaussSeidelResult coloured_gauss_seidel(const FrictionContactProblem& p, const G
   const int threads = std::max(1, opt.threads);
   const bool parallel = threads > 1 && sched.any_parallel;
   std::vector<double> terms(static_cast<std::size_t>(m), 0.0);   // per-contact error terms
-  // The links and prepared blocks in sweep order: a sweep then streams through memory as the serial
-  // orders do (in contact order the colours would jump through ~750 bytes per contact; measured 1.4x
-  // slower per sweep on the 6130-contact CI bed). r, u and the slide hints stay in contact order.
+  // The sweep state in sweep order: the links, prepared blocks, r and slide hints of the contact at
+  // sequence position k at index k, so that a sweep streams through memory as the serial orders do (in
+  // contact order the colours jumped through ~750 bytes per contact: 1.25x slower per sweep on the
+  // 6130-contact CI bed) and each thread's share of a colour is one contiguous range; the body velocities
+  // one cache line each. Without that, threads writing neighbouring entries (r, v) of different contacts
+  // shared cache lines: 2 threads with chunks of 16 contacts ran 50x slower than contiguous halves.
+  // r (contact order) and u are written per contact at the end of every sweep; the op's v on return.
   const std::vector<int>& seq = sched.sequence;
+  std::vector<int> pos(static_cast<std::size_t>(m));
+  for (int k = 0; k < m; ++k) pos[static_cast<std::size_t>(seq[static_cast<std::size_t>(k)])] = k;
   std::vector<BodyOperator::Link> links(static_cast<std::size_t>(m));
   std::vector<LocalCoulombBlock> blocks(static_cast<std::size_t>(m));
+  std::vector<Vec3> rs(static_cast<std::size_t>(m));
+  std::vector<double> hint(static_cast<std::size_t>(m));
   for (int k = 0; k < m; ++k) {
-    links[static_cast<std::size_t>(k)] = op.link(seq[static_cast<std::size_t>(k)]);
-    blocks[static_cast<std::size_t>(k)] = local[static_cast<std::size_t>(seq[static_cast<std::size_t>(k)])];
+    const int c = seq[static_cast<std::size_t>(k)];
+    links[static_cast<std::size_t>(k)] = op.link(c);
+    blocks[static_cast<std::size_t>(k)] = local[static_cast<std::size_t>(c)];
+    rs[static_cast<std::size_t>(k)] = r.segment<3>(3 * c);
+    hint[static_cast<std::size_t>(k)] = sigma_hint[static_cast<std::size_t>(c)];
   }
-  std::vector<Vec6>& v = op.mutable_body_velocity();
+  struct alignas(64) BodyVelocity {
+    Vec6 v;
+  };
+  std::vector<BodyVelocity> v(static_cast<std::size_t>(op.bodies()));
+  auto load_v = [&] {
+    for (int b = 0; b < op.bodies(); ++b) v[static_cast<std::size_t>(b)].v = op.body_velocity()[static_cast<std::size_t>(b)];
+  };
+  auto store = [&] {   // the op's v and the slide hints, for the caller (r is current after every sweep)
+    for (int b = 0; b < op.bodies(); ++b) op.mutable_body_velocity()[static_cast<std::size_t>(b)] = v[static_cast<std::size_t>(b)].v;
+    for (int k = 0; k < m; ++k) sigma_hint[static_cast<std::size_t>(seq[static_cast<std::size_t>(k)])] = hint[static_cast<std::size_t>(k)];
+  };
+  load_v();
   // u_c = q_c + J_c0 v_b0 + J_c1 v_b1 (as BodyOperator::velocity).
   auto velocity = [&](int k, int c) {
     const BodyOperator::Link& l = links[static_cast<std::size_t>(k)];
-    Vec3 uc = p.q.segment<3>(3 * c) + l.J0 * v[static_cast<std::size_t>(l.b0)];
-    if (l.b1 >= 0) uc.noalias() += l.J1 * v[static_cast<std::size_t>(l.b1)];
+    Vec3 uc = p.q.segment<3>(3 * c) + l.J0 * v[static_cast<std::size_t>(l.b0)].v;
+    if (l.b1 >= 0) uc.noalias() += l.J1 * v[static_cast<std::size_t>(l.b1)].v;
     return uc;
   };
   // The local solve of the contact at sequence position k. Returns false when it failed (the contact is
@@ -431,19 +453,19 @@ GaussSeidelResult coloured_gauss_seidel(const FrictionContactProblem& p, const G
   auto update = [&](int k, long long& not_converged) {
     const int c = seq[static_cast<std::size_t>(k)];
     const LocalCoulombBlock& blk = blocks[static_cast<std::size_t>(k)];
-    const Vec3 r_old = r.segment<3>(3 * c);
+    const Vec3 r_old = rs[static_cast<std::size_t>(k)];
     const Vec3 b = velocity(k, c) - blk.W * r_old;
     Vec3 r_new;
-    const LocalStatus ls = solve_local_coulomb(blk, b, r_new, nullptr, &sigma_hint[static_cast<std::size_t>(c)]);
+    const LocalStatus ls = solve_local_coulomb(blk, b, r_new, nullptr, &hint[static_cast<std::size_t>(k)]);
     if (ls == LocalStatus::kNotConverged) ++not_converged;
     if (ls == LocalStatus::kInvalidInput || !r_new.allFinite()) return false;
     if (relax) r_new = project_on_coulomb_cone(omega * r_new + (1.0 - omega) * r_old, blk.mu);
     const Vec3 delta = r_new - r_old;
     if (delta(0) != 0.0 || delta(1) != 0.0 || delta(2) != 0.0) {
       const BodyOperator::Link& l = links[static_cast<std::size_t>(k)];
-      v[static_cast<std::size_t>(l.b0)].noalias() += l.MJt0 * delta;
-      if (l.b1 >= 0) v[static_cast<std::size_t>(l.b1)].noalias() += l.MJt1 * delta;
-      r.segment<3>(3 * c) = r_new;
+      v[static_cast<std::size_t>(l.b0)].v.noalias() += l.MJt0 * delta;
+      if (l.b1 >= 0) v[static_cast<std::size_t>(l.b1)].v.noalias() += l.MJt1 * delta;
+      rs[static_cast<std::size_t>(k)] = r_new;
     }
     return true;
   };
@@ -468,10 +490,11 @@ GaussSeidelResult coloured_gauss_seidel(const FrictionContactProblem& p, const G
           for (int k = 0; k < st.end - st.begin; ++k) ok = update(forward ? st.begin + k : st.end - 1 - k, mine) && ok;
         }
       }
-      // u from the body velocities and the error terms, per contact.
+      // r and u in contact order, and the error terms, per contact.
 #pragma omp for schedule(static)
-      for (int k = 0; k < m; ++k) {
-        const int c = seq[static_cast<std::size_t>(k)];
+      for (int c = 0; c < m; ++c) {
+        const int k = pos[static_cast<std::size_t>(c)];
+        r.segment<3>(3 * c) = rs[static_cast<std::size_t>(k)];
         u.segment<3>(3 * c) = velocity(k, c);
         terms[static_cast<std::size_t>(c)] =
             local_coulomb_error_squared(r.segment<3>(3 * c), u.segment<3>(3 * c), p.mu[static_cast<std::size_t>(c)]);
@@ -488,11 +511,14 @@ GaussSeidelResult coloured_gauss_seidel(const FrictionContactProblem& p, const G
     const double cheap = fc3d_error_from_terms(p, terms, r, u);
     if (failed || !std::isfinite(cheap)) {
       res.status = GaussSeidelStatus::kNumericalFailure;
+      store();
       op.begin(p.q, r, u);
       res.error = fc3d_error_given_velocity(p, r, u);
       return res;
     }
     if (cheap <= opt.tolerance || sweep + 1 == opt.max_sweeps) {
+      // Confirm on u recomputed from scratch (this also clears the rounding drift of the updates).
+      store();
       op.begin(p.q, r, u);
       ++res.full_error_checks;
       res.error = fc3d_error_given_velocity(p, r, u);
@@ -500,8 +526,10 @@ GaussSeidelResult coloured_gauss_seidel(const FrictionContactProblem& p, const G
         res.status = GaussSeidelStatus::kConverged;
         return res;
       }
+      load_v();
     }
   }
+  store();
   return res;
 }
 
