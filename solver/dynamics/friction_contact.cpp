@@ -344,6 +344,11 @@ namespace {
 // and a local solve 0.1-0.2 us, so below ~64 contacts the split gains less than the barrier costs.
 // Consecutive small colours (and the overflow set) form one serial stage with one barrier.
 constexpr int kMinParallelColourSize = 64;
+// Threads are used only when the split colours hold at least this many contacts per barrier of a sweep
+// (one per stage, plus the region and the final per-contact pass): at ~0.1 us saved per split contact on
+// 2 threads against ~2 us per barrier, fewer do not pay (the deposited 100-grain bed: 71 contacts in one
+// split colour).
+constexpr int kMinSplitContactsPerBarrier = 32;
 
 // The sweep sequence of kColoured: the overflow set, then colour 0, 1, ...; as stages, each either a
 // colour split over the threads (parallel) or a run of contacts solved in sequence by one thread.
@@ -354,7 +359,7 @@ struct ColouredSchedule {
     bool parallel;
   };
   std::vector<Stage> stages;
-  bool any_parallel = false;
+  bool use_threads = false;   // worth running on threads (kMinSplitContactsPerBarrier)
 };
 
 ColouredSchedule coloured_schedule(const ContactColouring& col) {
@@ -373,11 +378,14 @@ ColouredSchedule coloured_schedule(const ContactColouring& col) {
     const int end = static_cast<int>(s.sequence.size());
     if (end - begin >= kMinParallelColourSize) {
       s.stages.push_back({begin, end, true});
-      s.any_parallel = true;
     } else {
       serial_stage(begin, end);
     }
   }
+  int split = 0;
+  for (const ColouredSchedule::Stage& st : s.stages)
+    if (st.parallel) split += st.end - st.begin;
+  s.use_threads = split > 0 && split >= kMinSplitContactsPerBarrier * (static_cast<int>(s.stages.size()) + 2);
   return s;
 }
 
@@ -406,7 +414,7 @@ GaussSeidelResult coloured_gauss_seidel(const FrictionContactProblem& p, const G
   const bool relax = opt.relaxation != 1.0;
   const double omega = opt.relaxation;
   const int threads = std::max(1, opt.threads);
-  const bool parallel = threads > 1 && sched.any_parallel;
+  const bool parallel = threads > 1 && sched.use_threads;
   std::vector<double> terms(static_cast<std::size_t>(m), 0.0);   // per-contact error terms
   // The sweep state in sweep order: the links, prepared blocks, r and slide hints of the contact at
   // sequence position k at index k, so that a sweep streams through memory as the serial orders do (in
