@@ -33,6 +33,16 @@ def to_ms(b, key):
 
 
 def main(paths):
+    # One section per file: medians and ratios are taken within one run only.
+    for p in paths:
+        with open(p) as f:
+            ctx = json.load(f)["context"]
+        load_avg = ", ".join(f"{x:.2f}" for x in ctx.get("load_avg", []))
+        print(f"\n#### `{p.split('/')[-1]}`: {ctx.get('date', '?')}, load average at the start {load_avg}")
+        summarise([p])
+
+
+def summarise(paths):
     runs = load(paths)
     groups = defaultdict(list)
     for b in runs:
@@ -43,7 +53,7 @@ def main(paths):
         names = [n for n in groups if n.startswith(family + "/")]
         if not names:
             continue
-        print(f"\n### {family}\n")
+        print(f"\n{family}:\n")
         print("| case | variant | reps | median wall ms | median CPU ms | speed-up (wall) vs symmetric/1 | extra |")
         print("| --- | --- | --- | --- | --- | --- | --- |")
         by_case = defaultdict(dict)
@@ -73,13 +83,14 @@ def main(paths):
 
     names = sorted(n for n in groups if n.startswith("BM_GsSweepsToTolerance/"))
     if names:
-        print("\n### Sweeps from r = 0 to the tolerance (cap 20000; * = cap reached)\n")
+        print("\nSweeps from r = 0 to the tolerance (cap 20000; * = cap reached, with the error there; one thread)\n")
         table = defaultdict(dict)
         for n in names:
             _, problem, order, tol = n.split("/")
             b = groups[n][-1]
             s = int(b["sweeps"])
-            table[(problem, tol)][order] = f"{s}{'' if b['converged'] else '*'} ({to_ms(b, 'real_time'):.0f} ms)"
+            cell = f"{s} ({to_ms(b, 'real_time'):.0f} ms)" if b["converged"] else f"{s}* (error {b['error']:.3g})"
+            table[(problem, tol)][order] = cell
         orders = ["forward", "symmetric", "coloured"]
         print("| problem | tolerance | " + " | ".join(orders) + " |")
         print("| --- | --- | " + " | ".join("---" for _ in orders) + " |")
