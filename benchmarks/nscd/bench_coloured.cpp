@@ -53,11 +53,15 @@ struct Variant {
   const char* name;
   SweepOrder order;
   int threads;
+  int hub_degree = kColouringHubDegree;
 };
+// coloured_hub0: every contact in the overflow set, i.e. the symmetric order (the same iterates, bit for bit)
+// run by the coloured code: its cost over symmetric/threads:1 is the coloured machinery's own.
 const std::vector<Variant> kVariants = {{"symmetric", SweepOrder::kSymmetric, 1},
                                         {"forward", SweepOrder::kForward, 1},
                                         {"coloured", SweepOrder::kColoured, 1},
-                                        {"coloured", SweepOrder::kColoured, 2}};
+                                        {"coloured", SweepOrder::kColoured, 2},
+                                        {"coloured_hub0", SweepOrder::kColoured, 1, 0}};
 
 bool usable(benchmark::State& state, const FclibFile& f) {
   if (f.status != FclibStatus::kOk || f.problem.body_form.empty()) {
@@ -70,15 +74,16 @@ bool usable(benchmark::State& state, const FclibFile& f) {
 void BM_GsSweeps(benchmark::State& state, const std::string& file, Variant v) {
   const FclibFile& f = load(file);
   if (!usable(state, f)) return;
-  FrictionSolverOptions o;
+  GaussSeidelOptions o;   // solve_gauss_seidel: what solve_friction_contact runs for Gauss-Seidel
   o.order = v.order;
   o.threads = v.threads;
+  o.colouring_hub_degree = v.hub_degree;
   o.tolerance = 0.0;
   o.max_sweeps = kFixedSweeps;
   Eigen::VectorXd r, u;
-  FrictionSolverResult res;
+  GaussSeidelResult res;
   for (auto _ : state) {
-    res = solve_friction_contact(f.problem, o, r, u);
+    res = solve_gauss_seidel(f.problem, o, r, u);
     benchmark::DoNotOptimize(r.data());
   }
   const ContactColouring col = colour_contacts(f.problem.body_form, f.problem.contacts);

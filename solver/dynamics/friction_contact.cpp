@@ -340,6 +340,9 @@ void BodyOperator::product(const Eigen::VectorXd& x, Eigen::VectorXd& y) const {
 // ------------------------------------------------------------------ coloured Gauss-Seidel (body form)
 namespace {
 
+static_assert(GaussSeidelOptions{}.colouring_hub_degree == kColouringHubDegree,
+              "friction_contact.h spells the default hub degree out (it cannot include contact_colouring.h)");
+
 // A colour with fewer contacts than this is not split over threads: a barrier costs about 1-2 us here
 // and a local solve 0.1-0.2 us, so below ~64 contacts the split gains less than the barrier costs.
 // Consecutive small colours (and the overflow set) form one serial stage with one barrier.
@@ -399,7 +402,7 @@ GaussSeidelResult coloured_gauss_seidel(const FrictionContactProblem& p, const G
                                         std::vector<double>& sigma_hint, Eigen::VectorXd& r, Eigen::VectorXd& u) {
   GaussSeidelResult res;
   const int m = p.contacts;
-  const ContactColouring col = colour_contacts(op.form(), m);
+  const ContactColouring col = colour_contacts(op.form(), m, opt.colouring_hub_degree);
   res.colours = col.colours();
   res.overflow_contacts = static_cast<int>(col.overflow.size());
   const ColouredSchedule sched = coloured_schedule(col);

@@ -127,6 +127,10 @@ struct GaussSeidelOptions {
   // OpenMP threads of the kColoured sweeps (body form); the other orders and the local form run serially.
   // The result does not depend on it.
   int threads = 1;
+  // kColoured: bodies with more contacts than this are hubs, their contacts solved serially
+  // (contact_colouring.h; the world always uses kColouringHubDegree = 64). 0 puts every contact on a body
+  // in the overflow set: the kSymmetric order run by the coloured code (tests and benchmarks).
+  int colouring_hub_degree = 64;
 };
 
 enum class GaussSeidelStatus : std::uint8_t {

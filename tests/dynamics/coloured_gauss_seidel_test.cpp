@@ -288,6 +288,34 @@ TEST(ColouredGaussSeidel, DegenerateCasesAreTheSerialOrders) {
   EXPECT_EQ(res.status, FrictionSolveStatus::kInvalidInput);
 }
 
+TEST(ColouredGaussSeidel, HubDegreeZeroIsTheSymmetricOrderBitForBit) {
+  // Every contact in the overflow set: the coloured code runs contact order forward and backward, i.e.
+  // the symmetric order, with the same arithmetic (relaxed too).
+  Rng rng(71);
+  const FrictionContactProblem p = random_with_hub(rng, 200, 500, 70);
+  for (double relaxation : {1.0, 1.4}) {
+    GaussSeidelOptions o;
+    o.tolerance = 1e-9;
+    o.max_sweeps = 300;
+    o.relaxation = relaxation;
+    o.order = SweepOrder::kSymmetric;
+    Eigen::VectorXd rs, us, rc, uc;
+    const GaussSeidelResult a = solve_gauss_seidel(p, o, rs, us);
+    o.order = SweepOrder::kColoured;
+    o.colouring_hub_degree = 0;
+    o.threads = 2;
+    const GaussSeidelResult b = solve_gauss_seidel(p, o, rc, uc);
+    EXPECT_EQ(b.colours, 0);
+    EXPECT_EQ(b.overflow_contacts, p.contacts);
+    EXPECT_EQ(a.status, b.status);
+    EXPECT_EQ(a.sweeps, b.sweeps);
+    EXPECT_EQ(a.full_error_checks, b.full_error_checks);
+    EXPECT_TRUE(same_bits(rs, rc)) << relaxation;
+    EXPECT_TRUE(same_bits(us, uc)) << relaxation;
+    EXPECT_EQ(std::memcmp(&a.error, &b.error, sizeof(double)), 0);
+  }
+}
+
 TEST(ColouredGaussSeidel, ThreadsDoNotChangeTheSerialOrders) {
   Rng rng(51);
   const FrictionContactProblem p = random_with_hub(rng, 300, 700, 80);
