@@ -86,7 +86,7 @@ void BM_GsSweeps(benchmark::State& state, const std::string& file, Variant v) {
     res = solve_gauss_seidel(f.problem, o, r, u);
     benchmark::DoNotOptimize(r.data());
   }
-  const ContactColouring col = colour_contacts(f.problem.body_form, f.problem.contacts);
+  const ContactColouring col = colour_contacts(f.problem.body_form, f.problem.contacts, v.hub_degree);
   state.counters["contacts"] = f.problem.contacts;
   state.counters["bodies"] = f.problem.body_form.bodies;
   state.counters["colours"] = col.colours();
