@@ -91,6 +91,9 @@ void BM_GsSweeps(benchmark::State& state, const std::string& file, Variant v) {
   state.counters["bodies"] = f.problem.body_form.bodies;
   state.counters["colours"] = col.colours();
   state.counters["overflow"] = static_cast<double>(col.overflow.size());
+  int hubs = 0;
+  for (char h : col.hub) hubs += h ? 1 : 0;
+  state.counters["hubs"] = hubs;   // bodies with more than the hub degree's contacts
   // Contacts in colours large enough to be split over threads (kMinParallelColourSize, 64), and those
   // colours: the rest of a sweep runs on one thread.
   int split = 0, split_colours = 0;
