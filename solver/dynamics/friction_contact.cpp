@@ -2,9 +2,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <type_traits>
 
 #include <Eigen/Cholesky>
 
+#include "solver/dynamics/contact_colouring.h"
 #include "solver/dynamics/delassus_operator.h"
 #include "solver/dynamics/friction_tolerances.h"
 
@@ -25,6 +27,7 @@ const char* to_string(SweepOrder o) {
   switch (o) {
     case SweepOrder::kForward: return "forward";
     case SweepOrder::kSymmetric: return "symmetric";
+    case SweepOrder::kColoured: return "coloured";
   }
   return "unknown";
 }
@@ -199,6 +202,22 @@ void compute_velocity(const FrictionContactProblem& p, const Eigen::VectorXd& r,
   }
 }
 
+namespace {
+
+// The error of fc3d_error_given_velocity from its per-contact terms, summed in contact order (so the same
+// bits however the terms were computed).
+double fc3d_error_from_terms(const FrictionContactProblem& p, const std::vector<double>& terms,
+                             const Eigen::VectorXd& r, const Eigen::VectorXd& u) {
+  double sum = 0.0;
+  for (int c = 0; c < p.contacts; ++c) sum += terms[static_cast<std::size_t>(c)];
+  double error = std::sqrt(sum);
+  const double scale = std::max(p.q.norm(), std::max(r.norm(), u.norm()));
+  if (scale > tol::kErrorNormFloor) error /= scale;
+  return error;
+}
+
+}  // namespace
+
 double fc3d_error_given_velocity(const FrictionContactProblem& p, const Eigen::VectorXd& r,
                                  const Eigen::VectorXd& u) {
   double sum = 0.0;
@@ -318,11 +337,224 @@ void BodyOperator::product(const Eigen::VectorXd& x, Eigen::VectorXd& y) const {
   }
 }
 
+// ------------------------------------------------------------------ coloured Gauss-Seidel (body form)
+namespace {
+
+static_assert(GaussSeidelOptions{}.colouring_hub_degree == kColouringHubDegree,
+              "friction_contact.h spells the default hub degree out (it cannot include contact_colouring.h)");
+
+// A colour with fewer contacts than this is not split over threads: a barrier costs about 1-2 us here
+// and a local solve 0.1-0.2 us, so below ~64 contacts the split gains less than the barrier costs.
+// Consecutive small colours (and the overflow set) form one serial stage with one barrier.
+constexpr int kMinParallelColourSize = 64;
+// Threads are used only when the split colours hold at least this many contacts per barrier of a sweep
+// (one per stage, plus the region and the final per-contact pass): at ~0.1 us saved per split contact on
+// 2 threads against ~2 us per barrier, fewer do not pay (the deposited 100-grain bed: 71 contacts in one
+// split colour).
+constexpr int kMinSplitContactsPerBarrier = 32;
+
+// The sweep sequence of kColoured: the overflow set, then colour 0, 1, ...; as stages, each either a
+// colour split over the threads (parallel) or a run of contacts solved in sequence by one thread.
+struct ColouredSchedule {
+  std::vector<int> sequence;   // every contact once
+  struct Stage {
+    int begin, end;
+    bool parallel;
+  };
+  std::vector<Stage> stages;
+  bool use_threads = false;   // worth running on threads (kMinSplitContactsPerBarrier)
+};
+
+ColouredSchedule coloured_schedule(const ContactColouring& col) {
+  ColouredSchedule s;
+  s.sequence = col.overflow;
+  auto serial_stage = [&s](int begin, int end) {
+    if (begin == end) return;
+    if (!s.stages.empty() && !s.stages.back().parallel) s.stages.back().end = end;   // merge with the last run
+    else s.stages.push_back({begin, end, false});
+  };
+  serial_stage(0, static_cast<int>(s.sequence.size()));
+  for (int k = 0; k < col.colours(); ++k) {
+    const int begin = static_cast<int>(s.sequence.size());
+    s.sequence.insert(s.sequence.end(), col.order.begin() + col.colour_start[static_cast<std::size_t>(k)],
+                      col.order.begin() + col.colour_start[static_cast<std::size_t>(k) + 1]);
+    const int end = static_cast<int>(s.sequence.size());
+    if (end - begin >= kMinParallelColourSize) {
+      s.stages.push_back({begin, end, true});
+    } else {
+      serial_stage(begin, end);
+    }
+  }
+  int split = 0;
+  for (const ColouredSchedule::Stage& st : s.stages)
+    if (st.parallel) split += st.end - st.begin;
+  s.use_threads = split > 0 && split >= kMinSplitContactsPerBarrier * (static_cast<int>(s.stages.size()) + 2);
+  return s;
+}
+
+// One sweep visits the stages forward (even sweeps) or backward (odd sweeps: the stages in reverse, a
+// serial stage's contacts in reverse; the order within a parallel stage does not matter). Every contact's
+// local solve reads the state left by the stages before its own, so the iterates are the same for any
+// thread count. A local solve that fails (invalid, non-finite) leaves its contact unchanged; the sweep is
+// finished and the solve returns kNumericalFailure.
+GaussSeidelResult coloured_gauss_seidel(const FrictionContactProblem& p, const GaussSeidelOptions& opt,
+                                        BodyOperator& op, const std::vector<LocalCoulombBlock>& local,
+                                        std::vector<double>& sigma_hint, Eigen::VectorXd& r, Eigen::VectorXd& u) {
+  GaussSeidelResult res;
+  const int m = p.contacts;
+  const ContactColouring col = colour_contacts(op.form(), m, opt.colouring_hub_degree);
+  res.colours = col.colours();
+  res.overflow_contacts = static_cast<int>(col.overflow.size());
+  const ColouredSchedule sched = coloured_schedule(col);
+  op.begin(p.q, r, u);
+  res.error = fc3d_error_given_velocity(p, r, u);
+  ++res.full_error_checks;
+  if (res.error <= opt.tolerance) {
+    res.status = GaussSeidelStatus::kConverged;
+    return res;
+  }
+
+  const bool relax = opt.relaxation != 1.0;
+  const double omega = opt.relaxation;
+  const int threads = std::max(1, opt.threads);
+  const bool parallel = threads > 1 && sched.use_threads;
+  std::vector<double> terms(static_cast<std::size_t>(m), 0.0);   // per-contact error terms
+  // The sweep state in sweep order: the links, prepared blocks, r and slide hints of the contact at
+  // sequence position k at index k, so that a sweep streams through memory as the serial orders do (in
+  // contact order the colours jumped through ~750 bytes per contact: 1.25x slower per sweep on the
+  // 6130-contact CI bed) and each thread's share of a colour is one contiguous range; the body velocities
+  // one cache line each. Without that, threads writing neighbouring entries (r, v) of different contacts
+  // shared cache lines: 2 threads with chunks of 16 contacts ran 50x slower than contiguous halves.
+  // r (contact order) and u are written per contact at the end of every sweep; the op's v on return.
+  const std::vector<int>& seq = sched.sequence;
+  std::vector<int> pos(static_cast<std::size_t>(m));
+  for (int k = 0; k < m; ++k) pos[static_cast<std::size_t>(seq[static_cast<std::size_t>(k)])] = k;
+  std::vector<BodyOperator::Link> links(static_cast<std::size_t>(m));
+  std::vector<LocalCoulombBlock> blocks(static_cast<std::size_t>(m));
+  std::vector<Vec3> rs(static_cast<std::size_t>(m));
+  std::vector<double> hint(static_cast<std::size_t>(m));
+  for (int k = 0; k < m; ++k) {
+    const int c = seq[static_cast<std::size_t>(k)];
+    links[static_cast<std::size_t>(k)] = op.link(c);
+    blocks[static_cast<std::size_t>(k)] = local[static_cast<std::size_t>(c)];
+    rs[static_cast<std::size_t>(k)] = r.segment<3>(3 * c);
+    hint[static_cast<std::size_t>(k)] = sigma_hint[static_cast<std::size_t>(c)];
+  }
+  struct alignas(64) BodyVelocity {
+    Vec6 v;
+  };
+  std::vector<BodyVelocity> v(static_cast<std::size_t>(op.bodies()));
+  auto load_v = [&] {
+    for (int b = 0; b < op.bodies(); ++b) v[static_cast<std::size_t>(b)].v = op.body_velocity()[static_cast<std::size_t>(b)];
+  };
+  auto store = [&] {   // the op's v and the slide hints, for the caller (r is current after every sweep)
+    for (int b = 0; b < op.bodies(); ++b) op.mutable_body_velocity()[static_cast<std::size_t>(b)] = v[static_cast<std::size_t>(b)].v;
+    for (int k = 0; k < m; ++k) sigma_hint[static_cast<std::size_t>(seq[static_cast<std::size_t>(k)])] = hint[static_cast<std::size_t>(k)];
+  };
+  load_v();
+  // u_c = q_c + J_c0 v_b0 + J_c1 v_b1 (as BodyOperator::velocity).
+  auto velocity = [&](int k, int c) {
+    const BodyOperator::Link& l = links[static_cast<std::size_t>(k)];
+    Vec3 uc = p.q.segment<3>(3 * c) + l.J0 * v[static_cast<std::size_t>(l.b0)].v;
+    if (l.b1 >= 0) uc.noalias() += l.J1 * v[static_cast<std::size_t>(l.b1)].v;
+    return uc;
+  };
+  // The local solve of the contact at sequence position k. Returns false when it failed (the contact is
+  // left as it was).
+  auto update = [&](int k, long long& not_converged) {
+    const int c = seq[static_cast<std::size_t>(k)];
+    const LocalCoulombBlock& blk = blocks[static_cast<std::size_t>(k)];
+    const Vec3 r_old = rs[static_cast<std::size_t>(k)];
+    const Vec3 b = velocity(k, c) - blk.W * r_old;
+    Vec3 r_new;
+    const LocalStatus ls = solve_local_coulomb(blk, b, r_new, nullptr, &hint[static_cast<std::size_t>(k)]);
+    if (ls == LocalStatus::kNotConverged) ++not_converged;
+    if (ls == LocalStatus::kInvalidInput || !r_new.allFinite()) return false;
+    if (relax) r_new = project_on_coulomb_cone(omega * r_new + (1.0 - omega) * r_old, blk.mu);
+    const Vec3 delta = r_new - r_old;
+    if (delta(0) != 0.0 || delta(1) != 0.0 || delta(2) != 0.0) {
+      const BodyOperator::Link& l = links[static_cast<std::size_t>(k)];
+      v[static_cast<std::size_t>(l.b0)].v.noalias() += l.MJt0 * delta;
+      if (l.b1 >= 0) v[static_cast<std::size_t>(l.b1)].v.noalias() += l.MJt1 * delta;
+      rs[static_cast<std::size_t>(k)] = r_new;
+    }
+    return true;
+  };
+
+  res.status = GaussSeidelStatus::kMaxSweeps;
+  const int n_stages = static_cast<int>(sched.stages.size());
+  for (int sweep = 0; sweep < opt.max_sweeps; ++sweep) {
+    const bool forward = sweep % 2 == 0;
+    int failed = 0;
+    long long not_converged = 0;
+#pragma omp parallel num_threads(threads) if (parallel)
+    {
+      long long mine = 0;
+      bool ok = true;
+      for (int t = 0; t < n_stages; ++t) {
+        const ColouredSchedule::Stage& st = sched.stages[static_cast<std::size_t>(forward ? t : n_stages - 1 - t)];
+        if (st.parallel) {
+#pragma omp for schedule(static)
+          for (int k = st.begin; k < st.end; ++k) ok = update(k, mine) && ok;
+        } else {
+#pragma omp single
+          for (int k = 0; k < st.end - st.begin; ++k) ok = update(forward ? st.begin + k : st.end - 1 - k, mine) && ok;
+        }
+      }
+      // r and u in contact order, and the error terms, per contact.
+#pragma omp for schedule(static)
+      for (int c = 0; c < m; ++c) {
+        const int k = pos[static_cast<std::size_t>(c)];
+        r.segment<3>(3 * c) = rs[static_cast<std::size_t>(k)];
+        u.segment<3>(3 * c) = velocity(k, c);
+        terms[static_cast<std::size_t>(c)] =
+            local_coulomb_error_squared(r.segment<3>(3 * c), u.segment<3>(3 * c), p.mu[static_cast<std::size_t>(c)]);
+      }
+#pragma omp atomic
+      not_converged += mine;   // integers: the same sum in any order
+      if (!ok) {
+#pragma omp atomic write
+        failed = 1;
+      }
+    }
+    res.local_not_converged += not_converged;
+    res.sweeps = sweep + 1;
+    const double cheap = fc3d_error_from_terms(p, terms, r, u);
+    if (failed || !std::isfinite(cheap)) {
+      res.status = GaussSeidelStatus::kNumericalFailure;
+      store();
+      op.begin(p.q, r, u);
+      res.error = fc3d_error_given_velocity(p, r, u);
+      return res;
+    }
+    if (cheap <= opt.tolerance || sweep + 1 == opt.max_sweeps) {
+      // Confirm on u recomputed from scratch (this also clears the rounding drift of the updates).
+      store();
+      op.begin(p.q, r, u);
+      ++res.full_error_checks;
+      res.error = fc3d_error_given_velocity(p, r, u);
+      if (res.error <= opt.tolerance) {
+        res.status = GaussSeidelStatus::kConverged;
+        return res;
+      }
+      load_v();
+    }
+  }
+  store();
+  return res;
+}
+
+}  // namespace
+
 // ------------------------------------------------------------------ Gauss-Seidel, once for both forms
 template <class Op>
 GaussSeidelResult gauss_seidel(const FrictionContactProblem& p, const GaussSeidelOptions& opt, Op& op,
                                const std::vector<LocalCoulombBlock>& local, std::vector<double>& sigma_hint,
                                Eigen::VectorXd& r, Eigen::VectorXd& u) {
+  if constexpr (std::is_same_v<Op, BodyOperator>) {
+    if (opt.order == SweepOrder::kColoured) return coloured_gauss_seidel(p, opt, op, local, sigma_hint, r, u);
+  }
+  // kForward, kSymmetric, and kColoured on the local form (no body information: the kSymmetric order).
   GaussSeidelResult res;
   const int m = p.contacts;
   op.begin(p.q, r, u);
@@ -418,7 +650,7 @@ GaussSeidelResult solve_gauss_seidel(const FrictionContactProblem& p, const Gaus
   GaussSeidelResult res;
   res.problem_status = validate(p);
   if (res.problem_status != ProblemStatus::kOk || !(opt.tolerance >= 0.0) || opt.max_sweeps < 0 ||
-      !(opt.relaxation > 0.0 && opt.relaxation < 2.0)) {
+      !(opt.relaxation > 0.0 && opt.relaxation < 2.0) || opt.threads < 1) {
     res.status = GaussSeidelStatus::kInvalidInput;
     return res;
   }
