@@ -6,7 +6,16 @@
 // stratified paired bootstrap over the realisations, fixed seed) and the cost (wall time, steps, breaks,
 // fragments). Serial only (one validation run after another in this process). Bad input: one line, exit 2,
 // nothing written.
+//
+// Figures: scripts/plot_compare.py (Debian's python3-matplotlib) draws DIR/statistics.png (each statistic per
+// rule with its interval, the published value and band, and the paired differences) and the paper's figures
+// overlaid per rule from DIR/<rule>/figures.json; comparison.md links what it drew and states what it could
+// not. --no-plots skips it; a script that fails leaves comparison.json/md complete without figures, with one
+// line on stderr and "plot_error" in comparison.json (as validate's "plot_error"). --replot draws the figures
+// of an existing DIR again from its comparison.json (and DIR/<rule>/ where kept) and rewrites comparison.md,
+// running nothing.
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <iomanip>
@@ -14,6 +23,8 @@
 #include <map>
 #include <memory>
 #include <sstream>
+
+#include <sys/wait.h>
 
 #include <nlohmann/json.hpp>
 
@@ -41,6 +52,9 @@ struct CompareOptions {
   std::vector<std::string> set;  // --set SCENE:key=value, passed to every rule's run
   int bootstrap = 200;
   std::uint64_t bootstrap_seed = 15;
+  bool no_plots = false;
+  bool replot = false;                         // draw the figures of an existing --out again, run nothing
+  std::string python = CRUSHBENCH_PYTHON_EXE;  // the Python that runs scripts/plot_compare.py
 };
 
 void write_or_throw(const std::string& path, const std::string& data) {
@@ -62,11 +76,178 @@ std::vector<std::string> rule_labels(const std::vector<std::string>& rules) {
   return out;
 }
 
+// A statistic's row of comparison.json from a rule's report.json entry: value, interval, outcome, and the
+// published value with its band (for the figures; "inf"/"-inf" for a one-sided band's open end).
+json statistic_entry(const json& c) {
+  json e = {{"measured", c["measured"]}, {"ci95", c["ci95"]}, {"outcome", c["outcome"]}};
+  for (const char* k : {"published", "band", "band_open"})
+    if (c.contains(k)) e[k] = c[k];
+  return e;
+}
+
+// Shell quoting for one argument.
+std::string quoted(const std::string& s) {
+  std::string q = "'";
+  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return q + "'";
+}
+
+// scripts/plot_compare.py on DIR (reading DIR/comparison.json): sets cmp["figures"] (file, title) and
+// cmp["figure_notes"] from its answer, or cmp["plot_error"] and one line on stderr when it fails. Never throws
+// for a failed plot: the comparison stands without its figures.
+void draw_figures(const CompareOptions& o, json& cmp) {
+  cmp["figures"] = json::array();
+  cmp.erase("figure_notes");
+  cmp.erase("plot_error");
+  if (o.no_plots) return;
+  const std::string cmd =
+      quoted(o.python) + " " + quoted(o.data_dir + "/../scripts/plot_compare.py") + " " + quoted(o.out);
+  std::string answer;
+  int status = -1;
+  if (FILE* p = ::popen(cmd.c_str(), "r")) {
+    char buf[4096];
+    std::size_t n = 0;
+    while ((n = std::fread(buf, 1, sizeof buf, p)) > 0) answer.append(buf, n);
+    status = ::pclose(p);
+  }
+  std::string error;
+  if (status != 0) {
+    error = "plot_compare.py failed (" +
+            (status == -1 ? std::string("could not start it")
+                          : "exit status " + std::to_string(WIFEXITED(status) ? WEXITSTATUS(status) : status)) +
+            "): " + cmd;
+  } else {
+    const json a = json::parse(answer, nullptr, /*allow_exceptions=*/false);
+    if (a.is_discarded() || !a.is_object() || !a.contains("figures") || !a["figures"].is_array())
+      error = "plot_compare.py gave no figure list: " + cmd;
+    else {
+      cmp["figures"] = a["figures"];
+      cmp["figure_notes"] = a.value("notes", json::array());
+    }
+  }
+  if (!error.empty()) {
+    cmp["plot_error"] = error;
+    std::cerr << "compare-rules: the figures were not drawn: " << error
+              << " (comparison.json and comparison.md are written without them)\n";
+  }
+}
+
+// comparison.md from comparison.json: a table per statistic, the cost, the figures.
+std::string comparison_markdown(const json& cmp) {
+  const std::vector<std::string> labels = cmp["rules"].get<std::vector<std::string>>();
+  std::ostringstream md;
+  md << std::setprecision(4);
+  md << "# crushbench compare-rules (tier " << cmp["tier"].get<std::string>() << ")\n\nRules: ";
+  for (std::size_t k = 0; k < labels.size(); ++k) md << (k ? ", " : "") << "`" << labels[k] << "`";
+  md << " (reference: `" << labels.front() << "`). Each rule ran the same realisations; its full report is in "
+     << "`<rule>/report.md`.\n\nMethod: " << cmp["method"].get<std::string>() << ".";
+  if (cmp.contains("strata_of_one_realisation"))
+    for (const auto& [c, n] : cmp["strata_of_one_realisation"].items())
+      if (n.get<int>() > 0)
+        md << " " << c << ": " << n.get<int>() << " strata of one realisation add no resampling variance, so its "
+           << "intervals understate the uncertainty.";
+  md << "\n\n";
+  const json figures = cmp.value("figures", json::array());
+  if (!figures.empty()) {
+    md << "Figures (at the end):";
+    for (const json& f : figures)
+      md << " [" << f["file"].get<std::string>() << "](" << f["file"].get<std::string>() << ")";
+    md << ".\n\n";
+  } else if (cmp.contains("plot_error")) {
+    md << "Figures: not drawn (" << cmp["plot_error"].get<std::string>() << ").\n\n";
+  }
+  const auto interval = [](const json& ci) {
+    if (!ci.is_array() || ci.size() != 2 || ci[0].is_null() || ci[1].is_null()) return std::string("-");
+    std::ostringstream s;
+    s << std::setprecision(4) << "[" << ci[0].get<double>() << ", " << ci[1].get<double>() << "]";
+    return s.str();
+  };
+  const auto value = [](const json& v) {
+    if (!v.is_number()) return std::string("-");
+    std::ostringstream s;
+    s << std::setprecision(4) << v.get<double>();
+    return s.str();
+  };
+  for (const auto& [stat, per] : cmp["statistics"].items()) {
+    md << "## " << stat << "\n\n| rule | measured | 95% CI | outcome | difference vs " << labels.front()
+       << " | 95% CI of the difference |\n| --- | --- | --- | --- | --- | --- |\n";
+    for (const std::string& l : labels) {
+      if (!per.contains(l)) continue;
+      md << "| " << l << " | " << value(per[l]["measured"]) << " | " << interval(per[l]["ci95"]) << " | "
+         << per[l]["outcome"].get<std::string>() << " | ";
+      if (l == labels.front()) md << "- | - |\n";
+      else {
+        const json& d = cmp["differences"][stat][l];
+        md << value(d["value"]) << " | " << interval(d["ci95"]) << " |\n";
+      }
+    }
+    md << "\n";
+  }
+  md << "## Cost\n\n| rule | wall time (s) | realisations (failed) | steps | breaks | fragments at the end |\n"
+     << "| --- | --- | --- | --- | --- | --- |\n";
+  for (const std::string& l : labels) {
+    const json& c = cmp["cost"][l];
+    md << "| " << l << " | " << c["wall_s"].get<double>() << " | " << c["realisations"] << " ("
+       << c["failed_realisations"] << ") | " << c["steps"] << " | " << c["breaks"] << " | " << c["fragments"] << " |\n";
+  }
+  if (!figures.empty() || !cmp.value("figure_notes", json::array()).empty()) {
+    md << "\n## Figures\n\n";
+    for (const json& n : cmp.value("figure_notes", json::array())) md << "- " << n.get<std::string>() << "\n";
+    if (cmp.contains("figure_notes") && !cmp["figure_notes"].empty()) md << "\n";
+    for (const json& f : figures)
+      md << "![" << f["title"].get<std::string>() << "](" << f["file"].get<std::string>() << ")\n\n";
+  }
+  return md.str();
+}
+
+// The figures, then comparison.json (with their list) and comparison.md; the report on stdout.
+void finish(const CompareOptions& o, json& cmp) {
+  draw_figures(o, cmp);
+  const std::string md = comparison_markdown(cmp);
+  write_or_throw(o.out + "/comparison.json", cmp.dump(2));
+  write_or_throw(o.out + "/comparison.md", md);
+  std::cout << md;
+}
+
+// --replot: the figures and comparison.md of an existing comparison again, from DIR/comparison.json (a
+// published value or band it lacks, from an older compare-rules, is taken from DIR/<rule>/report.json
+// where that is kept). Runs no realisation.
+int replot(const CompareOptions& o) {
+  if (!o.rules.empty()) throw app::UsageError("--replot redraws an existing --out folder: no --rules");
+  if (o.out.empty()) throw app::UsageError("--out DIR is required");
+  const std::string path = o.out + "/comparison.json";
+  std::ifstream f(path);
+  if (!f) throw app::UsageError("--replot: cannot read " + path);
+  std::stringstream text;
+  text << f.rdbuf();
+  json cmp = json::parse(text.str(), nullptr, /*allow_exceptions=*/false);
+  if (cmp.is_discarded() || !cmp.is_object() || !cmp.contains("rules") || !cmp["rules"].is_array() ||
+      cmp["rules"].empty() || !cmp.contains("statistics") || !cmp.contains("method") || !cmp.contains("tier"))
+    throw app::UsageError("--replot: " + path + " is not a compare-rules comparison.json");
+  for (const json& l : cmp["rules"]) {
+    std::ifstream rf(o.out + "/" + l.get<std::string>() + "/report.json");
+    if (!rf) continue;
+    std::stringstream rt;
+    rt << rf.rdbuf();
+    const json rep = json::parse(rt.str(), nullptr, false);
+    if (rep.is_discarded() || !rep.contains("cases")) continue;
+    for (auto& [stat, per] : cmp["statistics"].items())
+      if (per.contains(l.get<std::string>()) && rep["cases"].contains(stat) &&
+          !per[l.get<std::string>()].contains("band"))
+        per[l.get<std::string>()] = statistic_entry(rep["cases"][stat]);
+  }
+  finish(o, cmp);
+  return app::kExitOk;
+}
+
 int run_compare(const CompareOptions& o) {
+  if (o.replot) return replot(o);
   // All input checked before anything runs or is written.
   const std::vector<std::string> known = breakage_rule_names();
   std::string known_list;
   for (const std::string& n : known) known_list += (known_list.empty() ? "" : ", ") + n;
+  if (o.rules.empty())
+    throw app::UsageError("--rules is required (e.g. paper,stress_plane), or --replot to redraw --out");
   if (o.rules.size() < 2)
     throw app::UsageError("--rules '" + (o.rules.empty() ? std::string() : o.rules.front()) +
                           "': at least two rules, the first the reference (e.g. paper,stress_plane)");
@@ -164,8 +345,7 @@ int run_compare(const CompareOptions& o) {
     for (std::size_t k = 0; k < labels.size(); ++k) {
       const json& cs = reports[k]["cases"];
       if (!cs.contains(stat)) continue;
-      cmp["statistics"][stat][labels[k]] = {{"measured", cs[stat]["measured"]}, {"ci95", cs[stat]["ci95"]},
-                                            {"outcome", cs[stat]["outcome"]}};
+      cmp["statistics"][stat][labels[k]] = statistic_entry(cs[stat]);
       if (k == 0) continue;
       json d = {{"value", nullptr}, {"ci95", {nullptr, nullptr}}};
       const auto it = diffs.find(stat);
@@ -191,54 +371,9 @@ int run_compare(const CompareOptions& o) {
                               {"realisations", runs[k].records.size()}, {"failed_realisations", failed}};
   }
 
-  std::ostringstream md;
-  md << std::setprecision(4);
-  md << "# crushbench compare-rules (tier " << o.tier << ")\n\nRules: ";
-  for (std::size_t k = 0; k < labels.size(); ++k) md << (k ? ", " : "") << "`" << labels[k] << "`";
-  md << " (reference: `" << labels.front() << "`). Each rule ran the same realisations; its full report is in "
-     << "`<rule>/report.md`.\n\nMethod: " << cmp["method"].get<std::string>() << ".";
-  for (const auto& [c, n] : stratum_singletons)
-    if (n > 0)
-      md << " " << c << ": " << n << " strata of one realisation add no resampling variance, so its intervals "
-         << "understate the uncertainty.";
-  md << "\n\n";
-  const auto interval = [](const json& ci) {
-    if (!ci.is_array() || ci.size() != 2 || ci[0].is_null() || ci[1].is_null()) return std::string("-");
-    std::ostringstream s;
-    s << std::setprecision(4) << "[" << ci[0].get<double>() << ", " << ci[1].get<double>() << "]";
-    return s.str();
-  };
-  const auto value = [](const json& v) {
-    if (!v.is_number()) return std::string("-");
-    std::ostringstream s;
-    s << std::setprecision(4) << v.get<double>();
-    return s.str();
-  };
-  for (const auto& [stat, per] : cmp["statistics"].items()) {
-    md << "## " << stat << "\n\n| rule | measured | 95% CI | outcome | difference vs " << labels.front()
-       << " | 95% CI of the difference |\n| --- | --- | --- | --- | --- | --- |\n";
-    for (const std::string& l : labels) {
-      if (!per.contains(l)) continue;
-      md << "| " << l << " | " << value(per[l]["measured"]) << " | " << interval(per[l]["ci95"]) << " | "
-         << per[l]["outcome"].get<std::string>() << " | ";
-      if (l == labels.front()) md << "- | - |\n";
-      else {
-        const json& d = cmp["differences"][stat][l];
-        md << value(d["value"]) << " | " << interval(d["ci95"]) << " |\n";
-      }
-    }
-    md << "\n";
-  }
-  md << "## Cost\n\n| rule | wall time (s) | realisations (failed) | steps | breaks | fragments at the end |\n"
-     << "| --- | --- | --- | --- | --- | --- |\n";
-  for (const std::string& l : labels) {
-    const json& c = cmp["cost"][l];
-    md << "| " << l << " | " << c["wall_s"].get<double>() << " | " << c["realisations"] << " (" << c["failed_realisations"]
-       << ") | " << c["steps"] << " | " << c["breaks"] << " | " << c["fragments"] << " |\n";
-  }
-  write_or_throw(o.out + "/comparison.json", cmp.dump(2));
-  write_or_throw(o.out + "/comparison.md", md.str());
-  std::cout << md.str();
+  cmp["figures"] = json::array();
+  write_or_throw(o.out + "/comparison.json", cmp.dump(2));  // the plot script reads it
+  finish(o, cmp);
   return app::kExitOk;
 }
 
@@ -247,8 +382,7 @@ const bool registered = crush::app::register_command(
      [](CLI::App& sub) {
        auto o = std::make_shared<CompareOptions>();
        sub.add_option("--rules", o->rules, "comma-separated rules, the first the reference (e.g. paper,stress_plane)")
-           ->delimiter(',')
-           ->required();
+           ->delimiter(',');
        sub.add_option("--tier", o->tier, "smoke, ci or nightly");
        sub.add_option("--out", o->out, "output folder: comparison.json, comparison.md, <rule>/report.*")->required();
        sub.add_option("--data", o->data_dir, "the data/ folder (scenes, published values)");
@@ -256,6 +390,11 @@ const bool registered = crush::app::register_command(
            ->expected(1)
            ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
        sub.add_option("--bootstrap", o->bootstrap, "bootstrap replicates of the paired differences (default 200)");
+       sub.add_flag("--no-plots", o->no_plots, "skip the PNG figures (scripts/plot_compare.py)");
+       sub.add_flag("--replot", o->replot,
+                    "draw the figures of an existing --out folder again from its comparison.json (and <rule>/ where "
+                    "kept) and rewrite comparison.md; runs nothing");
+       sub.add_option("--python", o->python, "the Python 3 with matplotlib that draws the figures (default: Debian's)");
        return [o]() { return run_compare(*o); };
      }});
 
