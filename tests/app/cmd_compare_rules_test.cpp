@@ -146,7 +146,7 @@ TEST(CmdCompareRules, ReplotDrawsTheStatisticsAgainAndRemovesStaleFigures) {
   EXPECT_FALSE(fs::exists(dir + "/fig3_overlay.png"));
   const std::string md = read_file(dir + "/comparison.md");
   EXPECT_NE(md.find("](statistics.png)"), std::string::npos) << md;
-  EXPECT_NE(md.find("no rule's figures.json is in the folder"), std::string::npos) << md;
+  EXPECT_NE(md.find("the paper's figures are not overlaid"), std::string::npos) << md;
   EXPECT_NE(md.find("## strength_scaling.force_exponent"), std::string::npos) << md;
   const nlohmann::json j = nlohmann::json::parse(read_file(dir + "/comparison.json"));
   EXPECT_EQ(j["figures"].size(), 1u);
