@@ -76,6 +76,23 @@ std::vector<std::string> rule_labels(const std::vector<std::string>& rules) {
   return out;
 }
 
+// The rule parameter an override "SCENE:breakage.params.NAME=value" sets ("" for any other key).
+std::string rule_parameter_of(const std::string& set) {
+  const std::string prefix = "breakage.params.";
+  const std::size_t colon = set.find(':'), eq = set.find('=');
+  if (colon == std::string::npos || eq == std::string::npos || eq < colon) return "";
+  const std::string key = set.substr(colon + 1, eq - colon - 1);
+  return key.compare(0, prefix.size(), prefix) == 0 ? key.substr(prefix.size()) : "";
+}
+
+bool rule_declares(const std::string& rule, const std::string& param) {
+  const std::vector<RuleParameter>* ps = breakage_rule_parameters(rule);
+  if (ps == nullptr) return false;
+  for (const RuleParameter& p : *ps)
+    if (param == p.name) return true;
+  return false;
+}
+
 // A statistic's row of comparison.json from a rule's report.json entry: value, interval, outcome, and the
 // published value with its band (for the figures; "inf"/"-inf" for a one-sided band's open end).
 json statistic_entry(const json& c) {
@@ -260,6 +277,16 @@ int run_compare(const CompareOptions& o) {
   if (o.out.empty()) throw app::UsageError("--out DIR is required");
   if (o.bootstrap < 10) throw app::UsageError("--bootstrap " + std::to_string(o.bootstrap) + ": at least 10 replicates");
   if (io::launched_by_mpi()) throw app::UsageError("compare-rules runs serially: start it without an MPI launcher");
+  // A rule's own parameter (--set SCENE:breakage.params.NAME=...) goes to the runs of the rules that declare
+  // it, not to the others (the reader refuses an undeclared one); one that no rule declares is refused.
+  for (const std::string& s : o.set) {
+    const std::string param = rule_parameter_of(s);
+    if (param.empty()) continue;
+    bool declared = false;
+    for (const std::string& r : o.rules) declared = declared || rule_declares(r, param);
+    if (!declared)
+      throw app::UsageError("--set '" + s + "': no rule of --rules declares the parameter '" + param + "'");
+  }
   const std::vector<std::string> labels = rule_labels(o.rules);
 
   // The scenes of every case, each given the rule.
@@ -279,7 +306,8 @@ int run_compare(const CompareOptions& o) {
     vo.no_plots = true;
     vo.print_report = false;
     vo.session = &session;
-    vo.set = o.set;
+    for (const std::string& s : o.set)
+      if (rule_parameter_of(s).empty() || rule_declares(o.rules[k], rule_parameter_of(s))) vo.set.push_back(s);
     for (const std::string& n : scene_names) vo.set.push_back(n + ":breakage.rule=\"" + o.rules[k] + "\"");
     std::cerr << "compare-rules: " << labels[k] << " (" << k + 1 << "/" << o.rules.size() << ")\n";
     (void)app::run_validation(vo, &runs[k]);  // its exit code says whether every statistic passed
@@ -386,7 +414,9 @@ const bool registered = crush::app::register_command(
        sub.add_option("--tier", o->tier, "smoke, ci or nightly");
        sub.add_option("--out", o->out, "output folder: comparison.json, comparison.md, <rule>/report.*")->required();
        sub.add_option("--data", o->data_dir, "the data/ folder (scenes, published values)");
-       sub.add_option("--set", o->set, "SCENE:key=value for every rule's run (as validate --set; e.g. rule parameters)")
+       sub.add_option("--set", o->set,
+                      "SCENE:key=value for every rule's run (as validate --set); a rule parameter "
+                      "(SCENE:breakage.params.NAME=value) only for the rules that declare it")
            ->expected(1)
            ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
        sub.add_option("--bootstrap", o->bootstrap, "bootstrap replicates of the paired differences (default 200)");

@@ -34,6 +34,8 @@ TEST(CmdCompareRules, BadInputIsOneLineExitTwoAndWritesNothing) {
       {"--tier smoke --out " + dir, "--rules is required"},
       {"--replot --out " + dir, "cannot read"},
       {"--replot --rules paper,stress_plane --out " + dir, "no --rules"},
+      {"--rules paper,multi_fragment --tier smoke --set single_grain:breakage.params.pf_min=0.1 --out " + dir,
+       "no rule of --rules declares the parameter 'pf_min'"},
   };
   for (const auto& c : cases) {
     const crush::test::CliResult r = run_crushbench("compare-rules " + c.args);
