@@ -42,6 +42,10 @@ Scene crush_scene(const std::string& rule) {
   s.breakage.sigma_C = 1e6;
   s.breakage.sigma_T = s.breakage.sigma_S = 5e5;
   s.breakage.lever = StressLever::kBranch;
+  // Far above what a rule that keeps to the contract makes here (21 grains at most), low enough that a rule
+  // that cascades stops in seconds with status fragment_limit (which the tests below reject by name) instead
+  // of running for many minutes (found following the README tutorial with such a rule).
+  s.breakage.max_fragments = 500;
   return s;
 }
 
