@@ -4,12 +4,17 @@ namespace crush {
 
 BreakDecision decide_mohr_coulomb(const GrainState& grain, const StressState& stress, const StrengthParams& strength,
                                   double beta, DiameterMeasure diameter) {
+  return decide_mohr_coulomb_at_diameter(grain, stress, strength, beta, grain_diameter(grain.measures, diameter));
+}
+
+BreakDecision decide_mohr_coulomb_at_diameter(const GrainState& grain, const StressState& stress,
+                                              const StrengthParams& strength, double beta, double diameter) {
   BreakDecision d;
   if (stress.status != BreakageStatus::kOk) {
     d.status = stress.status;
     return d;
   }
-  const FailureResult f = evaluate_failure(stress.principal, grain_diameter(grain.measures, diameter), strength);
+  const FailureResult f = evaluate_failure(stress.principal, diameter, strength);
   d.status = f.status;
   d.governing = f.governing;
   d.sigma_eff = f.sigma_eff;

@@ -12,5 +12,9 @@ namespace crush {
 // d is grain_diameter(grain.measures, diameter).
 BreakDecision decide_mohr_coulomb(const GrainState& grain, const StressState& stress, const StrengthParams& strength,
                                   double beta, DiameterMeasure diameter = DiameterMeasure::kCircumscribed);
+// The same with the diameter of the Weibull scaling given (a rule with its own size measure: split_cell's
+// volume-equivalent diameter). d <= 0 or NaN is kInvalidDiameter (evaluate_failure).
+BreakDecision decide_mohr_coulomb_at_diameter(const GrainState& grain, const StressState& stress,
+                                              const StrengthParams& strength, double beta, double d);
 
 }  // namespace crush

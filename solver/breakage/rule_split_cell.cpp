@@ -65,8 +65,7 @@
 #include <string>
 
 #include "solver/breakage/breakage_rule.h"
-#include "solver/breakage/failure_criterion.h"
-#include "solver/breakage/split_plane.h"
+#include "solver/breakage/mohr_coulomb_decision.h"
 
 namespace crush {
 namespace {
@@ -80,36 +79,12 @@ class SplitCellRule final : public BreakageRule {
   const char* name() const override { return "split_cell"; }
 
   BreakDecision decide(const GrainState& grain, const StressState& stress, Rng& /*rng*/) const override {
-    BreakDecision d;
-    if (stress.status != BreakageStatus::kOk) {
-      d.status = stress.status;
-      return d;
-    }
     // d_V = d0 (V / V0)^(1/3): Eq. (4) at d_V is sigma_0 (-(V0/V) ln(1 - P_f))^(1/m). V <= 0 or NaN gives
-    // d_V <= 0 or NaN, which evaluate_failure refuses (kInvalidDiameter).
+    // d_V <= 0 or NaN, which evaluate_failure refuses (kInvalidDiameter). beta = 0: n_p = n_sigma =
+    // (n1 + n3)/|n1 + n3|, YADE's SplitVector; through the centre of mass (split_grain cuts there).
     const double volume = grain.measures.mass.volume;
     const double d_v = volume > 0.0 ? strength_.d0 * std::cbrt(volume / v0_) : 0.0;
-    const FailureResult f = evaluate_failure(stress.principal, d_v, strength_);
-    d.status = f.status;
-    d.governing = f.governing;
-    d.sigma_eff = f.sigma_eff;
-    d.sigma_critical = f.sigma_critical;
-    d.ratio = f.ratio;
-    if (f.status != BreakageStatus::kOk || f.mode == FailureMode::kNone) return d;
-    d.mode = f.mode;
-
-    // beta = 0: n_p = n_sigma = (n1 + n3)/|n1 + n3|, YADE's SplitVector; through the centre of mass
-    // (split_grain cuts there).
-    const SplitPlane plane = split_plane_normal(stress, grain.measures, /*beta=*/0.0);
-    d.lambda = plane.lambda;
-    if (plane.status != BreakageStatus::kOk) {
-      d.status = plane.status;
-      return d;
-    }
-    d.breaks = true;
-    d.plane_normal = plane.normal;
-    d.plane_source = plane.source;
-    return d;
+    return decide_mohr_coulomb_at_diameter(grain, stress, strength_, /*beta=*/0.0, d_v);
   }
 
  private:
