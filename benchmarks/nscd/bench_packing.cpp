@@ -79,7 +79,8 @@ double coordination(const World& w) {
   return 2.0 * static_cast<double>(pairs.size()) / static_cast<double>(std::max<std::size_t>(1, w.bodies().size()));
 }
 
-void BM_DepositedPackingStep(benchmark::State& state) {
+// The timed steps of a packing's world at the loading settings, with `method` solving them; its counters.
+void deposited_packing_steps(benchmark::State& state, FrictionMethod method) {
   const int n = static_cast<int>(state.range(0));
   Packing& p = packing(n);
   if (!p.ok) {
@@ -87,11 +88,13 @@ void BM_DepositedPackingStep(benchmark::State& state) {
     return;
   }
   World w = *p.world;
+  w.mutable_params().solver_method = method;
   w.step();  // first step at the loading settings outside the timing (warm start from the pour)
-  double sweeps = 0.0, capped = 0.0, contacts = 0.0;
+  double sweeps = 0.0, newton = 0.0, capped = 0.0, contacts = 0.0;
   for (auto _ : state) {
     const StepStats st = w.step();
     sweeps += st.iterations;
+    newton += st.newton_iterations;
     capped += st.status == StepStatus::kNotConverged ? 1.0 : 0.0;
     contacts += st.contacts;
   }
@@ -100,42 +103,23 @@ void BM_DepositedPackingStep(benchmark::State& state) {
   state.counters["grains"] = n;
   state.counters["contacts"] = contacts / it;
   state.counters["gs_sweeps"] = sweeps / it;
+  if (method == FrictionMethod::kProxNewton) state.counters["newton"] = newton / it;
   state.counters["not_converged"] = capped / it;
   state.counters["coordination"] = coordination(w);
   state.counters["ke_per_grain_J"] = p.ke_per_grain;
   state.counters["setup_s"] = p.setup_s;
 }
+
+void BM_DepositedPackingStep(benchmark::State& state) { deposited_packing_steps(state, FrictionMethod::kGaussSeidel); }
 BENCHMARK(BM_DepositedPackingStep)->Arg(100)->Arg(1000)->Arg(10000)->Unit(benchmark::kMillisecond)->Iterations(3);
 
 // The same step converged: solver.method = prox_newton at the same 1e-6 (Gauss-Seidel warm-up, then
 // proximal Newton steps, at most 200 Newton iterations a step, the scene default), from the same state. The
 // cost per step against the point count that issue 13 asks for (10^3, 10^4 points here; the 10 000-grain
 // packing, ~10^5 points, takes its pour alone beyond what this machine's runs allow and is left out).
-// Counters as above, plus newton (Newton iterations per step).
+// Counters as above, plus newton (Newton iterations per step; gs_sweeps are the warm-up's).
 void BM_DepositedPackingStepConverged(benchmark::State& state) {
-  const int n = static_cast<int>(state.range(0));
-  Packing& p = packing(n);
-  if (!p.ok) {
-    state.SkipWithError("packing build failed");
-    return;
-  }
-  World w = *p.world;
-  w.mutable_params().solver_method = FrictionMethod::kProxNewton;
-  w.step();  // first step outside the timing, as above
-  double newton = 0.0, capped = 0.0, contacts = 0.0;
-  for (auto _ : state) {
-    const StepStats st = w.step();
-    newton += st.newton_iterations;
-    capped += st.status == StepStatus::kNotConverged ? 1.0 : 0.0;
-    contacts += st.contacts;
-  }
-  const double it = static_cast<double>(state.iterations());
-  state.SetItemsProcessed(state.iterations());
-  state.counters["grains"] = n;
-  state.counters["contacts"] = contacts / it;
-  state.counters["newton"] = newton / it;
-  state.counters["not_converged"] = capped / it;
-  state.counters["coordination"] = coordination(w);
+  deposited_packing_steps(state, FrictionMethod::kProxNewton);
 }
 BENCHMARK(BM_DepositedPackingStepConverged)->Arg(100)->Arg(1000)->Unit(benchmark::kMillisecond)->Iterations(3);
 
