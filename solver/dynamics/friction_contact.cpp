@@ -204,16 +204,22 @@ void compute_velocity(const FrictionContactProblem& p, const Eigen::VectorXd& r,
 
 namespace {
 
+// sqrt(sum of the per-contact terms) over Siconos' normalisation max(|q|, |r|, |u|) (none below the floor).
+double normalised_error(const FrictionContactProblem& p, double sum, const Eigen::VectorXd& r,
+                        const Eigen::VectorXd& u) {
+  double error = std::sqrt(sum);
+  const double scale = std::max(p.q.norm(), std::max(r.norm(), u.norm()));
+  if (scale > tol::kErrorNormFloor) error /= scale;
+  return error;
+}
+
 // The error of fc3d_error_given_velocity from its per-contact terms, summed in contact order (so the same
 // bits however the terms were computed).
 double fc3d_error_from_terms(const FrictionContactProblem& p, const std::vector<double>& terms,
                              const Eigen::VectorXd& r, const Eigen::VectorXd& u) {
   double sum = 0.0;
   for (int c = 0; c < p.contacts; ++c) sum += terms[static_cast<std::size_t>(c)];
-  double error = std::sqrt(sum);
-  const double scale = std::max(p.q.norm(), std::max(r.norm(), u.norm()));
-  if (scale > tol::kErrorNormFloor) error /= scale;
-  return error;
+  return normalised_error(p, sum, r, u);
 }
 
 }  // namespace
@@ -224,10 +230,7 @@ double fc3d_error_given_velocity(const FrictionContactProblem& p, const Eigen::V
   for (int c = 0; c < p.contacts; ++c) {
     sum += local_coulomb_error_squared(r.segment<3>(3 * c), u.segment<3>(3 * c), p.mu[static_cast<std::size_t>(c)]);
   }
-  double error = std::sqrt(sum);
-  const double scale = std::max(p.q.norm(), std::max(r.norm(), u.norm()));
-  if (scale > tol::kErrorNormFloor) error /= scale;
-  return error;
+  return normalised_error(p, sum, r, u);
 }
 
 double fc3d_error(const FrictionContactProblem& p, const Eigen::VectorXd& r, Eigen::VectorXd* u_out) {
