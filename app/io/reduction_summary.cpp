@@ -59,10 +59,27 @@ std::string sweep_markdown(const json& j, const std::string& file, const std::st
     const json& pass = need(s, "pass", file + " " + name);
     if (!meas.is_array() || meas.size() != n || !pass.is_array() || pass.size() != n)
       bad(file, "statistic '" + name + "': 'measured' and 'pass' must list one entry per value");
+    // Optional (sweeps written since the three outcomes): the outcome per value, and whether it agrees with the
+    // sweep's reference value.
+    const json outcome = s.value("outcome", json());
+    const json agrees = s.value("agrees", json());
+    if ((!outcome.is_null() && (!outcome.is_array() || outcome.size() != n)) ||
+        (!agrees.is_null() && (!agrees.is_array() || agrees.size() != n)))
+      bad(file, "statistic '" + name + "': 'outcome' and 'agrees' must list one entry per value");
     md << "| " << name << " | " << number(s.value("published", json())) << " | " << number(s.value("tolerance", json()))
        << " |";
-    for (std::size_t i = 0; i < n; ++i)
-      md << " " << number(meas[i]) << (pass[i].is_boolean() && !pass[i].get<bool>() ? " **(fail)**" : "") << " |";
+    for (std::size_t i = 0; i < n; ++i) {
+      md << " " << number(meas[i]);
+      if (!outcome.is_null() && outcome[i].is_string()) {
+        const std::string o = outcome[i].get<std::string>();
+        if (o == "not reproduced") md << " **(not reproduced)**";
+        if (o == "inconclusive") md << " (inconclusive)";
+      } else if (pass[i].is_boolean() && !pass[i].get<bool>()) {
+        md << " **(fail)**";
+      }
+      if (!agrees.is_null() && agrees[i].is_boolean() && !agrees[i].get<bool>()) md << " *moved*";
+      md << " |";
+    }
     md << "\n";
   }
   md << "| case wall time (s) | | |";
@@ -71,6 +88,16 @@ std::string sweep_markdown(const json& j, const std::string& file, const std::st
   const json cheapest = j.value("cheapest_passing", json());
   md << (cheapest.is_null() ? std::string("none") : (cheapest.is_string() ? cheapest.get<std::string>() : cheapest.dump()))
      << ".\n\n";
+  if (j.contains("reference") && !j["reference"].is_null()) {
+    const json& ref = j["reference"];
+    const json agreeing = j.value("cheapest_agreeing", json());
+    const auto text = [](const json& v) { return v.is_string() ? v.get<std::string>() : v.dump(); };
+    md << "Reference (the most accurate value): " << text(ref)
+       << ". *moved*: differs from the reference by more than the combined 95% intervals (by more than the tolerance "
+          "without an interval; another outcome for a bound). Cheapest value whose statistics all agree with the "
+          "reference: "
+       << (agreeing.is_null() ? std::string("none") : text(agreeing)) << ".\n\n";
+  }
   if (!image.empty()) md << "![" << kase << " against " << key << "](" << image << ")\n\n";
   return md.str();
 }

@@ -68,6 +68,39 @@ TEST(ReductionSection, NoneMeetingToleranceIsSaid) {
   EXPECT_NE(reduction_section(dir, "").markdown.find("within tolerance: none."), std::string::npos);
 }
 
+// A sweep written since the three outcomes: each entry marked by its outcome (reproduced unmarked), the
+// entries that moved from the reference value marked, and the reference and the cheapest agreeing value named.
+const char* kRateSweep = R"({"case": "packed_bed", "key": "loading.rate", "tier": "ci", "values": ["2e5", "2.5e4"],
+  "statistics": {"packed_bed_psd.alpha": {"measured": [2.03, 2.8], "ci95": [[1.9, 2.1], [2.7, 2.9]],
+                   "published": 2.45, "tolerance": 0.4, "pass": [false, true],
+                   "outcome": ["not reproduced", "reproduced"], "agrees": [false, true]},
+                 "packed_bed.quasi_static_inertial_number": {"measured": [0.023, 0.004], "ci95": [null, null],
+                   "published": null, "tolerance": null, "pass": [false, false],
+                   "outcome": ["not reproduced", "not reproduced"], "agrees": [true, true]},
+                 "packed_bed_coordination.c_final": {"measured": [1.0, 1.6], "ci95": [[0.5, 1.5], [1.0, 2.2]],
+                   "published": 2.1, "tolerance": 1.05, "pass": [false, false],
+                   "outcome": ["inconclusive", "inconclusive"], "agrees": [true, true]}},
+  "wall_time_s": [300, 2400], "cheapest_passing": null, "reference": "2.5e4", "cheapest_agreeing": "2.5e4"})";
+
+TEST(ReductionSection, OutcomesAndMovesFromTheReferenceAreMarked) {
+  const std::string dir = fresh_dir("rate");
+  write(dir + "/reductions_packed_bed_loading.rate.json", kRateSweep);
+  const std::string md = reduction_section(dir, "").markdown;
+  EXPECT_NE(md.find("| packed_bed_psd.alpha | 2.45 | 0.4 | 2.03 **(not reproduced)** *moved* | 2.8 |"), std::string::npos)
+      << md;
+  EXPECT_NE(md.find("| 0.023 **(not reproduced)** | 0.004 **(not reproduced)** |"), std::string::npos) << md;
+  EXPECT_NE(md.find("| 1 (inconclusive) | 1.6 (inconclusive) |"), std::string::npos) << md;
+  EXPECT_EQ(md.find("(fail)"), std::string::npos) << md;   // outcomes replace the old pass/fail mark
+  EXPECT_NE(md.find("Reference (the most accurate value): 2.5e4."), std::string::npos) << md;
+  EXPECT_NE(md.find("Cheapest value whose statistics all agree with the reference: 2.5e4."), std::string::npos) << md;
+  // The mark follows the data: the same entry agreeing is not marked.
+  std::string agreeing = kRateSweep;
+  agreeing.replace(agreeing.find("\"agrees\": [false, true]"), 23, "\"agrees\": [true, true] ");
+  write(dir + "/reductions_packed_bed_loading.rate.json", agreeing);
+  const std::string md2 = reduction_section(dir, "").markdown;
+  EXPECT_NE(md2.find("| 2.03 **(not reproduced)** | 2.8 |"), std::string::npos) << md2;
+}
+
 void expect_refused(const std::string& text, const std::string& needle) {
   const std::string dir = fresh_dir("bad");
   write(dir + "/reductions_x_y.json", text);
@@ -90,6 +123,9 @@ TEST(ReductionSection, BrokenSweepFilesAreRefusedByName) {
                      "statistics": {"s": {"measured": [1, 2], "pass": [true]}}})",
                  "statistic 's'");
   expect_refused(R"({"case": 3, "key": "k", "values": ["1"], "wall_time_s": [1], "statistics": {}})", "wrong type");
+  expect_refused(R"({"case": "c", "key": "k", "values": ["1"], "wall_time_s": [1],
+                     "statistics": {"s": {"measured": [1], "pass": [true], "outcome": ["reproduced", "inconclusive"]}}})",
+                 "'outcome'");
 }
 
 }  // namespace
