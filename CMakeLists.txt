@@ -15,6 +15,7 @@ option(CRUSHBENCH_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSan
 option(CRUSHBENCH_BENCHMARKS "Build the Google Benchmark programs" ON)
 option(CRUSHBENCH_TESTS "Build the GoogleTest programs" ON)
 option(CRUSHBENCH_APP "Build the crushbench command-line program" ON)
+option(CRUSHBENCH_NIGHTLY_TEST "Add the validation_nightly test (the nightly tier, about 25 min on 2 cores)" OFF)
 
 find_program(CCACHE_PROGRAM ccache)
 if(CCACHE_PROGRAM)
@@ -201,5 +202,19 @@ if(CRUSHBENCH_TESTS)
     add_test(NAME validation_ci
              COMMAND ${CMAKE_SOURCE_DIR}/scripts/check-validation ${CMAKE_BINARY_DIR} ${CMAKE_BINARY_DIR}/validation-ci)
     set_tests_properties(validation_ci PROPERTIES LABELS "validation-ci" TIMEOUT 1500)
+    # The nightly tier against data/published/expected_nightly.toml: about 25 min on 2 cores under mpirun, so it
+    # is added only on request (-DCRUSHBENCH_NIGHTLY_TEST=ON), never in the README's test command.
+    if(CRUSHBENCH_NIGHTLY_TEST)
+      find_program(CRUSHBENCH_MPIRUN NAMES mpirun)
+      set(launch "")
+      if(CRUSHBENCH_MPIRUN)
+        set(launch "${CRUSHBENCH_MPIRUN} --oversubscribe -n 2")
+      endif()
+      add_test(NAME validation_nightly
+               COMMAND ${CMAKE_SOURCE_DIR}/scripts/check-validation ${CMAKE_BINARY_DIR} ${CMAKE_BINARY_DIR}/validation-nightly
+                       ${CMAKE_SOURCE_DIR}/data/published/expected_nightly.toml nightly)
+      set_tests_properties(validation_nightly PROPERTIES LABELS "validation-nightly" TIMEOUT 7200
+                           ENVIRONMENT "CRUSHBENCH_LAUNCH=${launch}")
+    endif()
   endif()
 endif()

@@ -104,5 +104,15 @@ TEST(CompareValidation, KeptExpectedFileIsComplete) {
   EXPECT_EQ(r.exit_code, 0) << r.out << r.err;
 }
 
+// check-validation (the ctest entry) refuses a tier without its expected file before running anything.
+TEST(CheckValidation, TierWithoutExpectedFileFailsBeforeRunning) {
+  const std::string d = dir_for("no_expected");
+  const CliResult r = run_command(std::string(CRUSHBENCH_SOURCE_DIR) + "/scripts/check-validation " +
+                                  CRUSHBENCH_BINARY_DIR + " " + d + "/out " + d + "/none.toml nightly");
+  EXPECT_EQ(r.exit_code, 1) << r.out << r.err;
+  EXPECT_NE(r.err.find("no expected outcomes '" + d + "/none.toml' for tier 'nightly'"), std::string::npos) << r.err;
+  EXPECT_FALSE(std::filesystem::exists(d + "/out"));
+}
+
 }  // namespace
 }  // namespace crush::test
