@@ -93,15 +93,17 @@ TEST(CompareValidation, AddedOrLostStatisticFails) {
   EXPECT_NE(r.out.find("e.new: in the report"), std::string::npos) << r.out;
 }
 
-// The kept expected file parses and every entry has an outcome, a baseline and a reason.
-TEST(CompareValidation, KeptExpectedFileIsComplete) {
-  const std::string path = std::string(CRUSHBENCH_SOURCE_DIR) + "/data/published/expected_ci.toml";
-  const CliResult r = run_command(
-      "/usr/bin/python3 -c \"import tomllib,sys; e=tomllib.load(open('" + path +
-      "','rb')); bad=[n for n,v in e.items() if v.get('outcome') not in ('reproduced','not reproduced','inconclusive',"
-      "'observation') or not v.get('reason') or 'measured' not in v or 'allowed_move' not in v]; print(len(e)); "
-      "sys.exit(1 if bad or len(e) < 20 else 0)\"");
-  EXPECT_EQ(r.exit_code, 0) << r.out << r.err;
+// The kept expected files (ci, nightly) parse and every entry has an outcome, a baseline and a reason.
+TEST(CompareValidation, KeptExpectedFilesAreComplete) {
+  for (const char* tier : {"ci", "nightly"}) {
+    const std::string path = std::string(CRUSHBENCH_SOURCE_DIR) + "/data/published/expected_" + tier + ".toml";
+    const CliResult r = run_command(
+        "/usr/bin/python3 -c \"import tomllib,sys; e=tomllib.load(open('" + path +
+        "','rb')); bad=[n for n,v in e.items() if v.get('outcome') not in ('reproduced','not reproduced','inconclusive',"
+        "'observation') or not v.get('reason') or 'measured' not in v or 'allowed_move' not in v]; print(len(e)); "
+        "sys.exit(1 if bad or len(e) < 20 else 0)\"");
+    EXPECT_EQ(r.exit_code, 0) << tier << ": " << r.out << r.err;
+  }
 }
 
 // check-validation (the ctest entry) refuses a tier without its expected file before running anything.
