@@ -6,19 +6,22 @@
 // as sqrt(N) (about five grain layers at every N), deposited under gravity with the pour's own cheap
 // settings (deposition.dt 5e-4 s, Gauss-Seidel 1e-3 with at most 100 sweeps: the pour is not measured;
 // README, "Choices the paper leaves open", the Gauss-Seidel entry), until the mean kinetic energy per grain is below 1e-7 J or the
-// deposition time limit (1 s; 0.3 s for N = 10 000, which is then "deposited" only in the sense of
-// having fallen into contact: the counter ke_per_grain says how far it settled). Built once per N and
-// reused by every benchmark and repetition.
+// deposition time limit (1 s; 0.3 s for N = 10 000: the counter ke_per_grain says how far it settled). The
+// 10 000-grain pour meets the energy criterion before its limit (at 0.239 s, 478 pour steps, ~46 000 points;
+// about 3 minutes here, up to ~0.8 s a pour step near the end), so all three packings are deposited alike.
+// Built once per N and reused by every benchmark and repetition.
 //
 // The measured steps use the packed bed's loading settings: dt 5e-5 s, tolerance 1e-6 relative, at most
 // 1000 sweeps, warm start on. Counters: contacts (points), coordination (mean grain-grain contacting
 // neighbours per grain), gs_sweeps (mean per step), not_converged (fraction of steps at the cap).
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <map>
 #include <memory>
+#include <optional>
 #include <set>
 #include <string>
 #include <utility>
@@ -80,7 +83,10 @@ double coordination(const World& w) {
 }
 
 // The timed steps of a packing's world at the loading settings, with `method` solving them; its counters.
-void deposited_packing_steps(benchmark::State& state, FrictionMethod method) {
+// The first step at the loading settings is taken outside the timing by `warmup` (the timed method unless
+// given).
+void deposited_packing_steps(benchmark::State& state, FrictionMethod method,
+                             std::optional<FrictionMethod> warmup = std::nullopt) {
   const int n = static_cast<int>(state.range(0));
   Packing& p = packing(n);
   if (!p.ok) {
@@ -88,15 +94,17 @@ void deposited_packing_steps(benchmark::State& state, FrictionMethod method) {
     return;
   }
   World w = *p.world;
-  w.mutable_params().solver_method = method;
+  w.mutable_params().solver_method = warmup.value_or(method);
   w.step();  // first step at the loading settings outside the timing (warm start from the pour)
-  double sweeps = 0.0, newton = 0.0, capped = 0.0, contacts = 0.0;
+  w.mutable_params().solver_method = method;
+  double sweeps = 0.0, newton = 0.0, capped = 0.0, contacts = 0.0, residual = 0.0;
   for (auto _ : state) {
     const StepStats st = w.step();
     sweeps += st.iterations;
     newton += st.newton_iterations;
     capped += st.status == StepStatus::kNotConverged ? 1.0 : 0.0;
     contacts += st.contacts;
+    residual = std::max(residual, st.residual);
   }
   const double it = static_cast<double>(state.iterations());
   state.SetItemsProcessed(state.iterations());  // items/s = steps/s
@@ -105,6 +113,7 @@ void deposited_packing_steps(benchmark::State& state, FrictionMethod method) {
   state.counters["gs_sweeps"] = sweeps / it;
   if (method == FrictionMethod::kProxNewton) state.counters["newton"] = newton / it;
   state.counters["not_converged"] = capped / it;
+  if (warmup) state.counters["max_residual"] = residual;
   state.counters["coordination"] = coordination(w);
   state.counters["ke_per_grain_J"] = p.ke_per_grain;
   state.counters["setup_s"] = p.setup_s;
@@ -115,13 +124,29 @@ BENCHMARK(BM_DepositedPackingStep)->Arg(100)->Arg(1000)->Arg(10000)->Unit(benchm
 
 // The same step converged: solver.method = prox_newton at the same 1e-6 (Gauss-Seidel warm-up, then
 // proximal Newton steps, at most 200 Newton iterations a step, the scene default), from the same state. The
-// cost per step against the point count that issue 13 asks for (10^3, 10^4 points here; the 10 000-grain
-// packing, ~10^5 points, takes its pour alone beyond what this machine's runs allow and is left out).
-// Counters as above, plus newton (Newton iterations per step; gs_sweeps are the warm-up's).
+// cost per step against the point count that issue 13 asks for (~5 x 10^2 and ~5 x 10^3 points here; the
+// 10 000-grain packing, ~5 x 10^4 points, in BM_DepositedPackingStepConvergedOnce below). Counters as above,
+// plus newton (Newton iterations per step; gs_sweeps are the warm-up's).
 void BM_DepositedPackingStepConverged(benchmark::State& state) {
   deposited_packing_steps(state, FrictionMethod::kProxNewton);
 }
 BENCHMARK(BM_DepositedPackingStepConverged)->Arg(100)->Arg(1000)->Unit(benchmark::kMillisecond)->Iterations(3);
+
+// The converged step at 10 000 grains (~4.6 x 10^4 points), capped to what a run on this machine allows: a
+// Newton iteration there costs ~14 s (measured with the Newton cap at 1 and 3), so the three timed steps
+// and the untimed one of BM_DepositedPackingStepConverged could take hours. One timed prox_newton step
+// (the scene's 200-Newton cap), after an untimed first step by Gauss-Seidel (1e-6, 1000 sweeps), so it
+// starts from the state of BM_DepositedPackingStep's first timed step; 100 and 1000 grains beside it for
+// comparison. A step at the Newton cap counts in not_converged; max_residual is its fc3d_error.
+void BM_DepositedPackingStepConvergedOnce(benchmark::State& state) {
+  deposited_packing_steps(state, FrictionMethod::kProxNewton, FrictionMethod::kGaussSeidel);
+}
+BENCHMARK(BM_DepositedPackingStepConvergedOnce)
+    ->Arg(100)
+    ->Arg(1000)
+    ->Arg(10000)
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(1);
 
 // Cost of one Gauss-Seidel sweep per contact point inside the world: the same step taken from the same
 // state with 1 and with 1 + K sweeps (tolerance 0, so the cap decides), (t_{1+K} - t_1) / (K contacts).
