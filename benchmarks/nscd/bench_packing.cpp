@@ -133,11 +133,12 @@ void BM_DepositedPackingStepConverged(benchmark::State& state) {
 BENCHMARK(BM_DepositedPackingStepConverged)->Arg(100)->Arg(1000)->Unit(benchmark::kMillisecond)->Iterations(3);
 
 // The converged step at 10 000 grains (~4.6 x 10^4 points), capped to what a run on this machine allows: a
-// Newton iteration there costs ~14 s (measured with the Newton cap at 1 and 3), so the three timed steps
-// and the untimed one of BM_DepositedPackingStepConverged could take hours. One timed prox_newton step
-// (the scene's 200-Newton cap), after an untimed first step by Gauss-Seidel (1e-6, 1000 sweeps), so it
-// starts from the state of BM_DepositedPackingStep's first timed step; 100 and 1000 grains beside it for
-// comparison. A step at the Newton cap counts in not_converged; max_residual is its fc3d_error.
+// Newton iteration there costs 6 s CPU on average (its first ones ~14 s) and a step runs into the
+// 200-Newton cap, so the three timed steps and the untimed one of BM_DepositedPackingStepConverged would
+// take hours. One timed prox_newton step (the scene's 200-Newton cap) after an untimed first step by
+// Gauss-Seidel (1e-6, 1000 sweeps), so that it starts from the state of BM_DepositedPackingStep's first
+// timed step; 100 and 1000 grains beside it for comparison. A step at the Newton cap counts in
+// not_converged; max_residual is its fc3d_error.
 void BM_DepositedPackingStepConvergedOnce(benchmark::State& state) {
   deposited_packing_steps(state, FrictionMethod::kProxNewton, FrictionMethod::kGaussSeidel);
 }
