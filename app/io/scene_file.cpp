@@ -693,6 +693,9 @@ std::vector<Key> make_keys() {
                               {"augmented_lagrangian", BodyInnerSolver::kPrimalAugmentedLagrangian}},
                           "prox_newton: the inner solve of its proximal steps (hybrid: Alart-Curnier, and the "
                           "augmented Lagrangian after four stalls)"));
+  keys.push_back(integer_key("solver.newton_anderson_memory", CRUSH_ACC(solver.newton_anderson_memory), 0, 100, "-",
+                             "prox_newton: Anderson acceleration of the augmented Lagrangian steps over this many "
+                             "past steps (an extrapolation is kept only when it lowers the error); 0: off"));
   keys.push_back(number_key("solver.contact_margin", CRUSH_ACC(solver.contact_margin), Range::kNonNegative,
                             "fraction of d",
                             "a contact point enters the problem when its gap is below this fraction of the smaller "

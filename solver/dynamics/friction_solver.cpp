@@ -60,7 +60,7 @@ FrictionSolverResult solve_friction_contact(const FrictionContactProblem& proble
   FrictionSolverResult out;
   out.problem_status = validate(problem);
   if (out.problem_status != ProblemStatus::kOk || !(options.tolerance >= 0.0) || options.max_sweeps < 0 ||
-      options.warmup_sweeps < 0 || options.max_newton_iterations < 0 || options.threads < 1 ||
+      options.warmup_sweeps < 0 || options.max_newton_iterations < 0 || options.anderson_memory < 0 || options.threads < 1 ||
       !(options.relaxation > 0.0 && options.relaxation < 2.0)) {
     out.status = FrictionSolveStatus::kInvalidInput;
     return out;

@@ -54,6 +54,9 @@ struct FrictionSolverOptions {
   int max_newton_iterations = 200;
   // kProxNewton on a body-form problem: the inner solve of each proximal step (prox_newton.h).
   BodyInnerSolver body_inner = BodyInnerSolver::kHybrid;
+  // kProxNewton, augmented Lagrangian steps (body form): Anderson acceleration of the outer iteration on
+  // the multipliers and De Saxce's term, over the last `anderson_memory` steps (anderson.h); 0: off.
+  int anderson_memory = 0;
   // When set, kProxNewton appends one entry per proximal step (for benchmarks and tests).
   struct TraceEntry {
     int prox_step;
@@ -86,6 +89,8 @@ struct FrictionSolverResult {
   int factorisations = 0;
   int line_search_failures = 0;    // Newton steps whose line search found no descent (named, counted)
   int factorisation_failures = 0;
+  int anderson_steps = 0;          // Anderson extrapolations taken (they lowered the error)
+  int anderson_rejections = 0;     // extrapolations not taken (the plain step was kept, the history reset)
   long long local_not_converged = 0;  // local solves that hit their cap (their last iterate was used)
   int bad_block = -1;              // first contact whose diagonal block was rejected
 };

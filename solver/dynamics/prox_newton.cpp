@@ -12,6 +12,7 @@
 #include <Eigen/KLUSupport>
 
 #include "solver/dynamics/alart_curnier.h"
+#include "solver/dynamics/anderson.h"
 #include "solver/dynamics/delassus_operator.h"
 #include "solver/dynamics/local_coulomb.h"
 
@@ -571,8 +572,20 @@ PhaseEnd augmented_lagrangian_phase(Solve<Op>& S) {
   };
   double a = std::clamp(pt::kSigma * res.error, pt::kPrimalAlphaMin, pt::kAlphaMax);
   double last_error = res.error;
+  // Anderson acceleration of the outer map (lambda, s) -> (P_K(lambda - rho y), mu |y_T|): x packs the
+  // multipliers (3m) and De Saxce's terms (m). The map depends on the penalty, so a change of it resets.
+  detail::AndersonAcceleration anderson(S.opt.anderson_memory);
+  const Eigen::Index nx = 4 * static_cast<Eigen::Index>(m);
+  Eigen::VectorXd x_k, g_k, x_next;
+  double anderson_penalty = -1.0;
+  auto pack = [&](Eigen::VectorXd& x) {
+    x.resize(nx);
+    x.head(n3) = lambda;
+    for (int c = 0; c < m; ++c) x(n3 + c) = s[static_cast<std::size_t>(c)];
+  };
   while (S.budget_left()) {
     ++res.prox_iterations;
+    if (anderson.memory() > 0) pack(x_k);
     for (int c = 0; c < m; ++c) rho[static_cast<std::size_t>(c)] = 1.0 / (a * w[static_cast<std::size_t>(c)]);
     velocities(dv, y, true);
     double L = lagrangian(dv, y, pk, true);
@@ -637,6 +650,42 @@ PhaseEnd augmented_lagrangian_phase(Solve<Op>& S) {
     if (S.converged()) return PhaseEnd::kConverged;
     velocities(dv, y, false);
     refresh_s(y);
+    if (anderson.memory() > 0) {
+      if (a != anderson_penalty) {
+        anderson.reset();
+        anderson_penalty = a;
+      }
+      pack(g_k);
+      if (anderson.propose(x_k, g_k, x_next)) {
+        // Take the extrapolation (projected on the cones, s >= 0) only when it lowers the error.
+        const double plain_error = res.error;
+        const Eigen::VectorXd lambda_plain = lambda;
+        const std::vector<double> s_plain = s;
+        for (int c = 0; c < m; ++c) {
+          lambda.segment<3>(3 * c) = project_on_coulomb_cone(x_next.segment<3>(3 * c), p.mu[static_cast<std::size_t>(c)]);
+          s[static_cast<std::size_t>(c)] = std::max(0.0, x_next(n3 + c));
+        }
+        r = lambda;
+        if (!S.evaluate()) {
+          res.status = FrictionSolveStatus::kNumericalFailure;
+          return PhaseEnd::kFailed;
+        }
+        if (res.error < plain_error) {
+          ++res.anderson_steps;
+          if (S.converged()) return PhaseEnd::kConverged;
+        } else {
+          ++res.anderson_rejections;
+          lambda = lambda_plain;
+          s = s_plain;
+          r = lambda;
+          if (!S.evaluate()) {
+            res.status = FrictionSolveStatus::kNumericalFailure;
+            return PhaseEnd::kFailed;
+          }
+          anderson.reset();
+        }
+      }
+    }
     if (res.error > pt::kErrorGrowth * last_error) {
       a = std::min(pt::kAlphaMax, a / pt::kAlphaShrink);   // regularised too little: back off
     } else if (inner_steps <= pt::kEasyInner) {

@@ -508,6 +508,7 @@ void World::solve_contacts(StepStats& stats) {
   o.warmup_sweeps = params_.newton_warmup_sweeps;
   o.max_newton_iterations = params_.newton_max_iterations;
   o.body_inner = params_.newton_inner;
+  o.anderson_memory = params_.newton_anderson_memory;
   const int m = static_cast<int>(contacts_.size());
   stats.contacts = m;
   Eigen::VectorXd r0;

@@ -114,6 +114,7 @@ struct WorldParams {
   int newton_warmup_sweeps = 0;
   int newton_max_iterations = 0;
   BodyInnerSolver newton_inner = BodyInnerSolver::kHybrid;
+  int newton_anderson_memory = 0;
   // A point enters the solve when its free normal velocity q_N is at most this fraction of the fastest
   // closing speed of the step (see World::solve_contacts); 0 takes only the points the free motion closes
   // (more join rounds). Unit: fraction of max(-q_N). Not a scene key: a property of the solve, not of

@@ -39,6 +39,7 @@ WorldParams world_params(const Scene& scene, Phase phase) {
   p.newton_warmup_sweeps = scene.solver.newton_warmup_sweeps;
   p.newton_max_iterations = scene.solver.newton_max_iterations;
   p.newton_inner = scene.solver.newton_inner;
+  p.newton_anderson_memory = scene.solver.newton_anderson_memory;
   return p;
 }
 

@@ -159,6 +159,7 @@ newton_warmup_tolerance = 1e-3
 newton_warmup_sweeps = 12
 newton_max_iterations = 150
 newton_inner = "augmented_lagrangian"
+newton_anderson_memory = 7
 )";
 
 TEST(SceneFile, EveryKeyIsRead) {
@@ -244,6 +245,7 @@ TEST(SceneFile, EveryKeyIsRead) {
   EXPECT_EQ(s.solver.newton_warmup_sweeps, 12);
   EXPECT_EQ(s.solver.newton_max_iterations, 150);
   EXPECT_EQ(s.solver.newton_inner, BodyInnerSolver::kPrimalAugmentedLagrangian);
+  EXPECT_EQ(s.solver.newton_anderson_memory, 7);
   EXPECT_NO_THROW(validate_scene(s, "scene test.toml"));
 }
 

@@ -214,6 +214,9 @@ TEST(FrictionSolver, CapsAndBadInputAreNamed) {
   // Bad options.
   o.relaxation = 2.0;
   EXPECT_EQ(solve_friction_contact(p, o, r, u).status, FrictionSolveStatus::kInvalidInput);
+  o.relaxation = 1.0;
+  o.anderson_memory = -1;
+  EXPECT_EQ(solve_friction_contact(p, o, r, u).status, FrictionSolveStatus::kInvalidInput);
 }
 
 TEST(FrictionSolver, SameProblemSameBits) {

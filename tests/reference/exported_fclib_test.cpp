@@ -56,6 +56,33 @@ TEST(ExportedFclib, ProxNewtonSolvesACappedStepOfTheCiBed) {
   EXPECT_LT(res.newton_iterations, 100);
 }
 
+// Step 6432 of the CI bed (154 points, before the grains break): the augmented Lagrangian alone creeps
+// (its error still ~1e-5 after 3000 Newton iterations, measured), because De Saxce's term converges only
+// linearly; with Anderson acceleration of its outer iteration it reaches 1e-8 (in 486 Newton iterations,
+// measured). The test gives each 1500 iterations.
+TEST(ExportedFclib, AndersonAccelerationSolvesAStepTheAugmentedLagrangianCreepsOn) {
+  const FclibFile f = read_fclib(exported("packed_bed_ci_step6432.hdf5"));
+  ASSERT_EQ(f.status, FclibStatus::kOk);
+  ASSERT_FALSE(f.problem.body_form.empty());
+  FrictionSolverOptions o;
+  o.method = FrictionMethod::kProxNewton;
+  o.body_inner = BodyInnerSolver::kPrimalAugmentedLagrangian;
+  o.tolerance = 1e-8;
+  o.max_newton_iterations = 1500;
+  Eigen::VectorXd r, u;
+  o.anderson_memory = 0;
+  const FrictionSolverResult plain = solve_friction_contact(f.problem, o, r, u);
+  EXPECT_EQ(plain.status, FrictionSolveStatus::kMaxNewtonIterations) << to_string(plain.status);
+  EXPECT_GT(plain.error, 1e-6);
+  EXPECT_EQ(plain.anderson_steps + plain.anderson_rejections, 0);
+  o.anderson_memory = 5;
+  const FrictionSolverResult aa = solve_friction_contact(f.problem, o, r, u);
+  EXPECT_EQ(aa.status, FrictionSolveStatus::kConverged) << to_string(aa.status);
+  EXPECT_LE(fc3d_error(f.problem, r), 1e-8);
+  EXPECT_GT(aa.anderson_steps, 0);
+  EXPECT_LT(aa.newton_iterations, 1000);
+}
+
 TEST(ExportedFclib, BothSolversReachTheTolerance) {
   for (const std::string& path : {exported("single_grain_jammed_step9000.hdf5"), exported("stack10_step60.hdf5")}) {
     SCOPED_TRACE(path);

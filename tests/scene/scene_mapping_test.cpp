@@ -39,6 +39,7 @@ Scene distinct_scene() {
   s.solver.newton_warmup_sweeps = 17;
   s.solver.newton_max_iterations = 321;
   s.solver.newton_inner = BodyInnerSolver::kAlartCurnier;
+  s.solver.newton_anderson_memory = 9;
   s.deposition.dt = 4e-4;
   s.deposition.gs_tolerance = 2e-3;
   s.deposition.gs_max_iterations = 55;
@@ -81,6 +82,7 @@ TEST(SceneMapping, WorldParamsFromTheirKeys) {
   EXPECT_EQ(p.newton_warmup_sweeps, 17);
   EXPECT_EQ(p.newton_max_iterations, 321);
   EXPECT_EQ(p.newton_inner, BodyInnerSolver::kAlartCurnier);
+  EXPECT_EQ(p.newton_anderson_memory, 9);
   // Not scene keys: the solver's own settings stay as the solver has them.
   EXPECT_EQ(p.gs_relaxation, WorldParams{}.gs_relaxation);
 }
