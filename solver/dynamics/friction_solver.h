@@ -56,7 +56,9 @@ struct FrictionSolverOptions {
   BodyInnerSolver body_inner = BodyInnerSolver::kHybrid;
   // kProxNewton, augmented Lagrangian steps (body form): Anderson acceleration of the outer iteration on
   // the multipliers and De Saxce's term, over the last `anderson_memory` steps (anderson.h); 0: off.
-  int anderson_memory = 0;
+  // 5 by measurement (README, "The contact solve": never more than 2% more Newton iterations on our exported
+  // steps, up to 6x fewer; a third fewer capped steps in the CI bed to its first fracture at 1e-6).
+  int anderson_memory = 5;
   // When set, kProxNewton appends one entry per proximal step (for benchmarks and tests).
   struct TraceEntry {
     int prox_step;

@@ -159,12 +159,12 @@ struct SolverSpec {
   SweepOrder gs_order = SweepOrder::kSymmetric;
   // prox_newton: the Gauss-Seidel warm-up (to this error, at most this many sweeps), the cap on Newton
   // iterations per step, the inner solver of its proximal steps, and the memory of the Anderson
-  // acceleration of its augmented Lagrangian steps (0: off).
+  // acceleration of its augmented Lagrangian steps (0: off; 5 by measurement, friction_solver.h).
   double newton_warmup_tolerance = 1e-4;
   int newton_warmup_sweeps = 50;
   int newton_max_iterations = 200;
   BodyInnerSolver newton_inner = BodyInnerSolver::kHybrid;
-  int newton_anderson_memory = 0;
+  int newton_anderson_memory = 5;
   double contact_margin = 0.05;  // fraction of d
   bool brute_force_pairs = false;
   bool warm_start = true;

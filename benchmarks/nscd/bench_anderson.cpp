@@ -1,0 +1,77 @@
+// Anderson acceleration of prox Newton's augmented Lagrangian steps (FrictionSolverOptions::anderson_memory,
+// scene key solver.newton_anderson_memory) on our exported packed-bed problems (data/fclib/), from r = 0:
+//
+//   BM_AndersonExported/<file>/<inner>/tol_exp:<e>/memory:<k>
+//
+// inner: hybrid (Alart-Curnier, then the augmented Lagrangian after four stalls; the default) or
+// augmented_lagrangian; tolerance 10^-e; at most 3000 Newton iterations. Counters: error, newton, converged,
+// anderson_steps (extrapolations taken), anderson_rejections.
+//
+// Run: build/bench_nscd --benchmark_filter=BM_AndersonExported --benchmark_format=json   (about 2 minutes)
+#include <cmath>
+#include <fstream>
+#include <map>
+#include <string>
+#include <vector>
+
+#include <benchmark/benchmark.h>
+
+#include "reference/fclib_io.h"
+#include "solver/dynamics/friction_solver.h"
+
+namespace crush {
+namespace {
+
+const FclibFile& exported(const std::string& path) {
+  static std::map<std::string, FclibFile> cache;
+  auto it = cache.find(path);
+  if (it == cache.end()) it = cache.emplace(path, read_fclib(path)).first;
+  return it->second;
+}
+
+void BM_AndersonExported(benchmark::State& state, const std::string& path, BodyInnerSolver inner) {
+  const FclibFile& f = exported(path);
+  if (f.status != FclibStatus::kOk || f.problem.body_form.empty()) {
+    state.SkipWithError(("cannot read " + path + " in body form").c_str());
+    return;
+  }
+  FrictionSolverOptions opt;
+  opt.method = FrictionMethod::kProxNewton;
+  opt.body_inner = inner;
+  opt.tolerance = std::pow(10.0, -static_cast<double>(state.range(0)));
+  opt.anderson_memory = static_cast<int>(state.range(1));
+  opt.max_newton_iterations = 3000;
+  Eigen::VectorXd r, u;
+  FrictionSolverResult res;
+  for (auto _ : state) {
+    res = solve_friction_contact(f.problem, opt, r, u);
+    benchmark::DoNotOptimize(r.data());
+  }
+  state.counters["error"] = res.error;
+  state.counters["newton"] = res.newton_iterations;
+  state.counters["converged"] = res.status == FrictionSolveStatus::kConverged ? 1 : 0;
+  state.counters["anderson_steps"] = res.anderson_steps;
+  state.counters["anderson_rejections"] = res.anderson_rejections;
+  state.counters["contacts"] = f.problem.contacts;
+}
+
+const int registered = [] {
+  const std::string dir = std::string(CRUSHBENCH_SOURCE_DIR) + "/data/fclib/";
+  const std::vector<std::string> files = {"packed_bed_ci_step6250.hdf5", "packed_bed_ci_step6432.hdf5",
+                                          "packed_bed_ci_step6733.hdf5", "packed_bed_100_deposited_step4617.hdf5"};
+  const std::vector<std::pair<const char*, BodyInnerSolver>> inners = {
+      {"hybrid", BodyInnerSolver::kHybrid}, {"augmented_lagrangian", BodyInnerSolver::kPrimalAugmentedLagrangian}};
+  for (const std::string& f : files) {
+    if (!std::ifstream(dir + f).good()) continue;
+    for (const auto& [name, inner] : inners) {
+      auto* b = benchmark::RegisterBenchmark(("BM_AndersonExported/" + f + "/" + name).c_str(), BM_AndersonExported, dir + f, inner);
+      b->ArgNames({"tol_exp", "memory"})->Iterations(1)->Unit(benchmark::kMillisecond);
+      for (int e : {6, 8})
+        for (int k : {0, 5}) b->Args({e, k});
+    }
+  }
+  return 0;
+}();
+
+}  // namespace
+}  // namespace crush
