@@ -52,6 +52,7 @@ void BM_FragmentedMassFloor(benchmark::State& state, FrictionMethod method) {
   opt.max_sweeps = 5000;
   opt.max_newton_iterations = 600;
   opt.body_inner = BodyInnerSolver::kHybrid;
+  opt.anderson_memory = 0;   // as the kept table (benchmarks/results/vm/fragmented_step/) was measured
   Eigen::VectorXd r, u;
   FrictionSolverResult res;
   for (auto _ : state) {

@@ -46,6 +46,7 @@ void BM_FrictionCap(benchmark::State& state, const std::string& path, BodyInnerS
   opt.tolerance = kTolerance;
   opt.max_newton_iterations = kNewtonCap;
   opt.body_inner = inner;
+  opt.anderson_memory = 0;   // as the kept table (benchmarks/results/vm/friction_cap/) was measured
   Eigen::VectorXd r, u;
   FrictionSolverResult res;
   for (auto _ : state) {
