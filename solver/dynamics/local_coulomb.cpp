@@ -238,6 +238,30 @@ LocalStatus slide_by_brent(const LocalCoulombBlock& blk, const Vec3& b, const Ve
   return LocalStatus::kSlide;
 }
 
+// A cheap sufficient test for the eigenvalue check of prepare_local_coulomb (lambda_min > kLocalBlockMinEigenRatio
+// lambda_max of the symmetric S), which the 3x3 eigen solver made the most expensive part of a tiny solve
+// (~1700 instructions a block, 40% of a one-sweep solve of a 4-contact problem). With the LDL^T pivots
+// d1, d2, d3 of S (no pivoting): all positive makes S positive definite, then lambda_max <= tr S and
+// lambda_min >= det S / lambda_max^2 >= d1 d2 d3 / (tr S)^2, so d1 d2 d3 >= kClearRatio (tr S)^3 gives
+// lambda_min / lambda_max >= kClearRatio. The computed pivots are those of S + E with |E| of a few ulps of
+// tr S (LDL^T of a positive definite matrix is backward stable), far below the 1e4 margin kClearRatio
+// leaves over kLocalBlockMinEigenRatio, and the eigen solver's eigenvalues carry errors of the same size:
+// so where this says true the eigen solver would have accepted the block too. Where it says false (a
+// pivot <= 0, or a condition beyond 1 / kClearRatio) the eigen solver decides, as before.
+inline bool clearly_well_conditioned(const Mat3& S) {
+  constexpr double kClearRatio = 1e4 * tol::kLocalBlockMinEigenRatio;
+  const double d1 = S(0, 0);
+  if (!(d1 > 0.0)) return false;
+  const double l10 = S(1, 0) / d1, l20 = S(2, 0) / d1;
+  const double d2 = S(1, 1) - l10 * S(1, 0);
+  if (!(d2 > 0.0)) return false;
+  const double s21 = S(2, 1) - l20 * S(1, 0);
+  const double d3 = S(2, 2) - l20 * S(2, 0) - s21 * s21 / d2;
+  if (!(d3 > 0.0)) return false;
+  const double trace = S(0, 0) + S(1, 1) + S(2, 2);
+  return d1 * d2 * d3 >= kClearRatio * trace * trace * trace;
+}
+
 }  // namespace
 
 LocalStatus prepare_local_coulomb(const Mat3& W, double mu, LocalCoulombBlock& block) {
@@ -253,9 +277,11 @@ LocalStatus prepare_local_coulomb(const Mat3& W, double mu, LocalCoulombBlock& b
   // Positive definiteness of the symmetric part (x^T W x > 0): it makes W + sigma P_T invertible with a
   // positive Schur complement for every sigma >= 0, which is all the slide bracket needs.
   const Mat3 sym = 0.5 * (W + W.transpose());
-  Eigen::SelfAdjointEigenSolver<Mat3> eig(sym, Eigen::EigenvaluesOnly);
-  const Vec3 ev = eig.eigenvalues();
-  if (!(ev(0) > tol::kLocalBlockMinEigenRatio * ev(2))) return LocalStatus::kInvalidInput;
+  if (!clearly_well_conditioned(sym)) {
+    Eigen::SelfAdjointEigenSolver<Mat3> eig(sym, Eigen::EigenvaluesOnly);
+    const Vec3 ev = eig.eigenvalues();
+    if (!(ev(0) > tol::kLocalBlockMinEigenRatio * ev(2))) return LocalStatus::kInvalidInput;
+  }
   block.W_inverse = W.inverse();
   if (!block.W_inverse.allFinite()) return LocalStatus::kInvalidInput;
   block.split = 0.5 * (W(1, 1) + W(2, 2));

@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <limits>
 
+#include <Eigen/Eigenvalues>
 #include <gtest/gtest.h>
 
 #include "solver/common/rng.h"
@@ -294,6 +295,39 @@ TEST(LocalCoulomb, InvalidInputIsNamed) {
   nan_w(2, 2) = std::numeric_limits<double>::quiet_NaN();
   EXPECT_EQ(solve_local_coulomb(nan_w, Vec3(-1, 0, 0), 0.3, r), LocalStatus::kInvalidInput);
   EXPECT_STREQ(to_string(LocalStatus::kSlide), "slide");
+}
+
+// prepare_local_coulomb accepts a block by a cheap LDL^T test and falls back to the eigen solver only when
+// that is inconclusive: the decision must be the eigenvalue rule's (lambda_min > kLocalBlockMinEigenRatio
+// lambda_max of the symmetric part) on every block, well conditioned, near the threshold and indefinite,
+// asymmetric and with scales far from 1.
+TEST(LocalCoulomb, PrepareAcceptsExactlyByTheEigenvalueRule) {
+  Rng rng(4242);
+  int accepted = 0, rejected = 0;
+  for (int trial = 0; trial < 20000; ++trial) {
+    const double scale = std::pow(10.0, rng.uniform(-200.0, 200.0) * (trial % 4 == 0 ? 1.0 : 0.05));
+    const Mat3 Q = rng.rotation().toRotationMatrix();
+    // Condition numbers from 1 to 1e18 (log-uniform), a few with a negative or zero eigenvalue.
+    Vec3 ev(1.0, std::pow(10.0, -rng.uniform(0.0, 18.0)), std::pow(10.0, -rng.uniform(0.0, 3.0)));
+    if (trial % 10 == 1) ev(1) = -ev(1);
+    if (trial % 50 == 3) ev(1) = 0.0;
+    Mat3 W = scale * (Q * ev.asDiagonal() * Q.transpose());
+    if (trial % 3 == 2) {   // asymmetric by up to 1% of the largest entry
+      Mat3 noise;
+      for (int i = 0; i < 9; ++i) noise(i) = rng.uniform(-0.01, 0.01);
+      W += W.cwiseAbs().maxCoeff() * noise;
+    }
+    const Mat3 sym = 0.5 * (W + W.transpose());
+    const Eigen::SelfAdjointEigenSolver<Mat3> eig(sym, Eigen::EigenvaluesOnly);
+    const bool by_rule = eig.eigenvalues()(0) > 1e-14 * eig.eigenvalues()(2) && W.inverse().allFinite();
+    LocalCoulombBlock blk;
+    const bool ok = prepare_local_coulomb(W, 0.3, blk) != LocalStatus::kInvalidInput;
+    ASSERT_EQ(ok, by_rule) << "trial " << trial << " scale " << scale << " ev " << eig.eigenvalues().transpose();
+    ASSERT_EQ(ok, blk.valid);
+    (ok ? accepted : rejected)++;
+  }
+  EXPECT_GT(accepted, 5000);
+  EXPECT_GT(rejected, 2000);
 }
 
 TEST(LocalCoulomb, DeterministicBits) {
