@@ -24,14 +24,17 @@ class LocalOperator {
   bool ok() const { return bad_contact_ < 0; }
   int bad_contact() const { return bad_contact_; }
   int contacts() const { return m_; }
-  const Mat3& diagonal(int c) const { return diag_[static_cast<std::size_t>(c)]; }
+  const Mat3& diagonal(int c) const { return B_.blocks[static_cast<std::size_t>(index_[static_cast<std::size_t>(m_ + 1 + c)])]; }
 
-  // Gauss-Seidel state: u = W r + q, kept current by apply().
+  // Gauss-Seidel state: u = W r + q, kept current by apply(). From r = 0 (every entry zero) u is q itself,
+  // without the product (the same values: q + W 0 differs from q at most in the sign of a zero).
   void begin(const Eigen::VectorXd& q, const Eigen::VectorXd& r, Eigen::VectorXd& u) const;
   Vec3 velocity(int c, const Eigen::VectorXd& u, const Eigen::VectorXd& /*q*/) const { return u.segment<3>(3 * c); }
   void apply(int c, const Vec3& delta, Eigen::VectorXd& u) const {
-    for (int k = col_start_[static_cast<std::size_t>(c)]; k < col_start_[static_cast<std::size_t>(c) + 1]; ++k)
-      u.segment<3>(3 * col_row_[static_cast<std::size_t>(k)]).noalias() += col_blocks_[static_cast<std::size_t>(k)] * delta;
+    for (int k = index_[static_cast<std::size_t>(c)]; k < index_[static_cast<std::size_t>(c) + 1]; ++k) {
+      const ColumnBlock& e = column_[static_cast<std::size_t>(k)];
+      u.segment<3>(3 * e.row).noalias() += e.W * delta;
+    }
   }
   void refresh(const Eigen::VectorXd& /*q*/, Eigen::VectorXd& /*u*/) const {}   // u is always current
   // y = W x.
@@ -43,9 +46,16 @@ class LocalOperator {
   const BlockSparseMatrix3& B_;
   int m_ = 0;
   int bad_contact_ = -1;
-  std::vector<Mat3> diag_;
-  std::vector<int> col_start_, col_row_;
-  std::vector<Mat3> col_blocks_;
+  // One allocation for both: index_[0 .. m] the start of each block column in column_, index_[m + 1 + c]
+  // the position of W_cc in B.blocks. (The tiny problems' solve is mostly fixed cost: each allocation
+  // counts.)
+  std::vector<int> index_;
+  // Block column c of W (no symmetry assumed): its blocks W_ic with their block rows i, in increasing i.
+  struct ColumnBlock {
+    Mat3 W;
+    int row;
+  };
+  std::vector<ColumnBlock> column_;
 };
 
 class BodyOperator {
@@ -110,6 +120,15 @@ extern template GaussSeidelResult gauss_seidel<LocalOperator>(const FrictionCont
 extern template GaussSeidelResult gauss_seidel<BodyOperator>(const FrictionContactProblem&, const GaussSeidelOptions&,
                                                              BodyOperator&, const std::vector<LocalCoulombBlock>&,
                                                              std::vector<double>&, Eigen::VectorXd&, Eigen::VectorXd&);
+
+// fc3d_error_given_velocity with |q| given (the same bits when q_norm = p.q.norm()).
+double fc3d_error_given_velocity(const FrictionContactProblem& p, double q_norm, const Eigen::VectorXd& r,
+                                 const Eigen::VectorXd& u);
+
+// solve_gauss_seidel without its validate() and option checks, for solve_friction_contact, which has made
+// them already (validate() cost as much as the local solves on the 1-4-contact problems).
+GaussSeidelResult solve_gauss_seidel_validated(const FrictionContactProblem& p, const GaussSeidelOptions& opt,
+                                               Eigen::VectorXd& r, Eigen::VectorXd& u);
 
 // Prepares the diagonal blocks of op; returns the first rejected contact, or -1.
 template <class Op>

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <type_traits>
 
 #include <Eigen/Cholesky>
@@ -41,6 +43,24 @@ const char* to_string(GaussSeidelStatus s) {
   }
   return "unknown";
 }
+
+namespace {
+
+// Every one of x[0 .. n) finite (neither NaN nor infinite): its exponent bits are not all ones. Integer
+// operations without an early exit, which the compiler vectorises (validate() cost as much as the local
+// solves on the 1-4-contact problems).
+bool all_finite(const double* x, std::size_t n) {
+  std::uint64_t bad = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    std::uint64_t bits;
+    std::memcpy(&bits, x + i, sizeof bits);
+    bad |= static_cast<std::uint64_t>((bits & 0x7ff0000000000000ULL) == 0x7ff0000000000000ULL);
+  }
+  return bad == 0;
+}
+static_assert(sizeof(Mat3) == 9 * sizeof(double), "a std::vector<Mat3> is read as 9 doubles a block");
+
+}  // namespace
 
 ProblemStatus validate(const FrictionContactProblem& p) {
   const int m = p.contacts;
@@ -90,12 +110,18 @@ ProblemStatus validate(const FrictionContactProblem& p) {
         return ProblemStatus::kBadSize;
       }
     }
-    for (std::size_t k = 0; k < B.blocks.size(); ++k) {
-      if (B.col[k] < 0 || B.col[k] >= m) return ProblemStatus::kBadSize;
-      if (!B.blocks[k].allFinite()) return ProblemStatus::kNonFinite;
+    // Fast path: every column in range and every entry finite, in two branch-free passes; otherwise the
+    // first offending block decides between kBadSize and kNonFinite, as the per-block loop always did.
+    bool cols_ok = true;
+    for (int c : B.col) cols_ok &= c >= 0 && c < m;
+    if (!cols_ok || !all_finite(B.blocks.empty() ? nullptr : B.blocks.front().data(), 9 * B.blocks.size())) {
+      for (std::size_t k = 0; k < B.blocks.size(); ++k) {
+        if (B.col[k] < 0 || B.col[k] >= m) return ProblemStatus::kBadSize;
+        if (!B.blocks[k].allFinite()) return ProblemStatus::kNonFinite;
+      }
     }
   }
-  if (!p.q.allFinite()) return ProblemStatus::kNonFinite;
+  if (!all_finite(p.q.data(), static_cast<std::size_t>(p.q.size()))) return ProblemStatus::kNonFinite;
   for (double mu : p.mu) {
     if (!std::isfinite(mu) || mu < 0.0) return ProblemStatus::kNonFinite;
   }
@@ -204,13 +230,17 @@ void compute_velocity(const FrictionContactProblem& p, const Eigen::VectorXd& r,
 
 namespace {
 
-// sqrt(sum of the per-contact terms) over Siconos' normalisation max(|q|, |r|, |u|) (none below the floor).
-double normalised_error(const FrictionContactProblem& p, double sum, const Eigen::VectorXd& r,
-                        const Eigen::VectorXd& u) {
+// sqrt(sum of the per-contact terms) over Siconos' normalisation max(|q|, |r|, |u|) (none below the floor),
+// |q| given (a solve computes it once).
+double normalised_error(double q_norm, double sum, const Eigen::VectorXd& r, const Eigen::VectorXd& u) {
   double error = std::sqrt(sum);
-  const double scale = std::max(p.q.norm(), std::max(r.norm(), u.norm()));
+  const double scale = std::max(q_norm, std::max(r.norm(), u.norm()));
   if (scale > tol::kErrorNormFloor) error /= scale;
   return error;
+}
+double normalised_error(const FrictionContactProblem& p, double sum, const Eigen::VectorXd& r,
+                        const Eigen::VectorXd& u) {
+  return normalised_error(p.q.norm(), sum, r, u);
 }
 
 // The error of fc3d_error_given_velocity from its per-contact terms, summed in contact order (so the same
@@ -224,13 +254,26 @@ double fc3d_error_from_terms(const FrictionContactProblem& p, const std::vector<
 
 }  // namespace
 
-double fc3d_error_given_velocity(const FrictionContactProblem& p, const Eigen::VectorXd& r,
-                                 const Eigen::VectorXd& u) {
+namespace {
+
+double sum_of_terms(const FrictionContactProblem& p, const Eigen::VectorXd& r, const Eigen::VectorXd& u) {
   double sum = 0.0;
   for (int c = 0; c < p.contacts; ++c) {
     sum += local_coulomb_error_squared(r.segment<3>(3 * c), u.segment<3>(3 * c), p.mu[static_cast<std::size_t>(c)]);
   }
-  return normalised_error(p, sum, r, u);
+  return sum;
+}
+
+}  // namespace
+
+double fc3d_error_given_velocity(const FrictionContactProblem& p, const Eigen::VectorXd& r,
+                                 const Eigen::VectorXd& u) {
+  return normalised_error(p, sum_of_terms(p, r, u), r, u);
+}
+
+double detail::fc3d_error_given_velocity(const FrictionContactProblem& p, double q_norm, const Eigen::VectorXd& r,
+                                         const Eigen::VectorXd& u) {
+  return normalised_error(q_norm, sum_of_terms(p, r, u), r, u);
 }
 
 double fc3d_error(const FrictionContactProblem& p, const Eigen::VectorXd& r, Eigen::VectorXd* u_out) {
@@ -245,34 +288,41 @@ namespace detail {
 
 // ------------------------------------------------------------------ the two operators
 LocalOperator::LocalOperator(const BlockSparseMatrix3& B) : B_(B), m_(B.block_rows) {
-  diag_.assign(static_cast<std::size_t>(m_), Mat3::Zero());
-  col_start_.assign(static_cast<std::size_t>(m_) + 1, 0);
-  for (int c : B.col) ++col_start_[static_cast<std::size_t>(c) + 1];
-  for (int c = 0; c < m_; ++c) col_start_[static_cast<std::size_t>(c) + 1] += col_start_[static_cast<std::size_t>(c)];
-  col_row_.resize(B.blocks.size());
-  col_blocks_.resize(B.blocks.size());
-  std::vector<int> fill(col_start_.begin(), col_start_.end() - 1);
-  std::vector<char> has_diag(static_cast<std::size_t>(m_), 0);
+  const std::size_t m = static_cast<std::size_t>(m_);
+  index_.assign(2 * m + 1, 0);
+  int* start = index_.data();        // m + 1 column starts
+  int* diag = index_.data() + m + 1;   // m diagonal positions (-1: none yet)
+  std::fill(diag, diag + m, -1);
+  // Column counts at start[c + 1], prefix-summed; then each block is placed at start[c] (its column's fill
+  // position), which advances start[c] to the next column's start: shifted back by one at the end.
+  for (int c : B.col) ++start[static_cast<std::size_t>(c) + 1];
+  for (std::size_t c = 0; c < m; ++c) start[c + 1] += start[c];
+  column_.resize(B.blocks.size());
   for (int i = 0; i < m_; ++i) {
     for (int k = B.row_start[static_cast<std::size_t>(i)]; k < B.row_start[static_cast<std::size_t>(i) + 1]; ++k) {
       const int j = B.col[static_cast<std::size_t>(k)];
-      const int slot = fill[static_cast<std::size_t>(j)]++;
-      col_row_[static_cast<std::size_t>(slot)] = i;
-      col_blocks_[static_cast<std::size_t>(slot)] = B.blocks[static_cast<std::size_t>(k)];
+      ColumnBlock& e = column_[static_cast<std::size_t>(start[static_cast<std::size_t>(j)]++)];
+      e.row = i;
+      e.W = B.blocks[static_cast<std::size_t>(k)];
       if (i == j) {
-        if (has_diag[static_cast<std::size_t>(i)] && bad_contact_ < 0) bad_contact_ = i;   // duplicated
-        has_diag[static_cast<std::size_t>(i)] = 1;
-        diag_[static_cast<std::size_t>(i)] = B.blocks[static_cast<std::size_t>(k)];
+        if (diag[static_cast<std::size_t>(i)] >= 0 && bad_contact_ < 0) bad_contact_ = i;   // duplicated
+        diag[static_cast<std::size_t>(i)] = k;
       }
     }
   }
+  for (std::size_t c = m; c > 0; --c) start[c] = start[c - 1];
+  start[0] = 0;
   for (int i = 0; i < m_ && bad_contact_ < 0; ++i)
-    if (!has_diag[static_cast<std::size_t>(i)]) bad_contact_ = i;
+    if (diag[static_cast<std::size_t>(i)] < 0) bad_contact_ = i;
 }
 
 void LocalOperator::begin(const Eigen::VectorXd& q, const Eigen::VectorXd& r, Eigen::VectorXd& u) const {
   u = q;
-  block_product_add(B_, r, u);
+  for (Eigen::Index i = 0; i < r.size(); ++i)
+    if (r[i] != 0.0) {
+      block_product_add(B_, r, u);
+      return;
+    }
 }
 
 void LocalOperator::product(const Eigen::VectorXd& x, Eigen::VectorXd& y) const {
@@ -560,8 +610,9 @@ GaussSeidelResult gauss_seidel(const FrictionContactProblem& p, const GaussSeide
   // kForward, kSymmetric, and kColoured on the local form (no body information: the kSymmetric order).
   GaussSeidelResult res;
   const int m = p.contacts;
+  const double q_norm = p.q.norm();   // of every error evaluation (fc3d_error_given_velocity's own, once)
   op.begin(p.q, r, u);
-  res.error = fc3d_error_given_velocity(p, r, u);
+  res.error = fc3d_error_given_velocity(p, q_norm, r, u);
   ++res.full_error_checks;
   if (res.error <= opt.tolerance) {
     res.status = GaussSeidelStatus::kConverged;
@@ -585,7 +636,7 @@ GaussSeidelResult gauss_seidel(const FrictionContactProblem& p, const GaussSeide
         res.status = GaussSeidelStatus::kNumericalFailure;
         res.sweeps = sweep + 1;
         op.begin(p.q, r, u);
-        res.error = fc3d_error_given_velocity(p, r, u);
+        res.error = fc3d_error_given_velocity(p, q_norm, r, u);
         return res;
       }
       if (relax) r_new = project_on_coulomb_cone(omega * r_new + (1.0 - omega) * r_old, blk.mu);
@@ -597,18 +648,18 @@ GaussSeidelResult gauss_seidel(const FrictionContactProblem& p, const GaussSeide
     }
     res.sweeps = sweep + 1;
     op.refresh(p.q, u);
-    const double cheap = fc3d_error_given_velocity(p, r, u);
+    const double cheap = fc3d_error_given_velocity(p, q_norm, r, u);
     if (!std::isfinite(cheap)) {
       res.status = GaussSeidelStatus::kNumericalFailure;
       op.begin(p.q, r, u);
-      res.error = fc3d_error_given_velocity(p, r, u);
+      res.error = fc3d_error_given_velocity(p, q_norm, r, u);
       return res;
     }
     if (cheap <= opt.tolerance || sweep + 1 == opt.max_sweeps) {
       // Confirm on u recomputed from scratch (this also clears the rounding drift of the updates).
       op.begin(p.q, r, u);
       ++res.full_error_checks;
-      res.error = fc3d_error_given_velocity(p, r, u);
+      res.error = fc3d_error_given_velocity(p, q_norm, r, u);
       if (res.error <= opt.tolerance) {
         res.status = GaussSeidelStatus::kConverged;
         return res;
@@ -657,6 +708,14 @@ GaussSeidelResult solve_gauss_seidel(const FrictionContactProblem& p, const Gaus
     res.status = GaussSeidelStatus::kInvalidInput;
     return res;
   }
+  return detail::solve_gauss_seidel_validated(p, opt, r, u);
+}
+
+namespace detail {
+
+GaussSeidelResult solve_gauss_seidel_validated(const FrictionContactProblem& p, const GaussSeidelOptions& opt,
+                                               Eigen::VectorXd& r, Eigen::VectorXd& u) {
+  GaussSeidelResult res;
   if (!p.body_form.empty()) {
     detail::BodyOperator op(p.body_form);
     return detail::run_gauss_seidel(p, opt, op, r, u);
@@ -673,4 +732,5 @@ GaussSeidelResult solve_gauss_seidel(const FrictionContactProblem& p, const Gaus
   return detail::run_gauss_seidel(p, opt, op, r, u);
 }
 
+}  // namespace detail
 }  // namespace crush

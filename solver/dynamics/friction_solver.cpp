@@ -1,5 +1,6 @@
 #include "solver/dynamics/friction_solver.h"
 
+#include "solver/dynamics/delassus_operator.h"
 #include "solver/dynamics/prox_newton.h"
 
 namespace crush {
@@ -76,7 +77,7 @@ FrictionSolverResult solve_friction_contact(const FrictionContactProblem& proble
   gs.relaxation = options.relaxation;
   gs.order = options.order;
   gs.threads = options.threads;
-  const GaussSeidelResult g = solve_gauss_seidel(problem, gs, r, u);
+  const GaussSeidelResult g = detail::solve_gauss_seidel_validated(problem, gs, r, u);   // validated above
   out.status = from_gs(g.status);
   out.problem_status = g.problem_status;
   out.error = g.error;
