@@ -207,6 +207,77 @@ TEST(FrictionContact, InvalidInputIsNamed) {
   EXPECT_STREQ(to_string(GaussSeidelStatus::kMaxSweeps), "max_sweeps");
 }
 
+// validate() checks the blocks in bulk and falls back to the per-block loop on a failure: the first
+// offending block still decides between a bad column (kBadSize) and a non-finite entry (kNonFinite).
+TEST(FrictionContact, ValidateNamesTheFirstOffendingBlock) {
+  Rng rng(62);
+  const FrictionContactProblem p = random_multibody(rng, 3, 6, 0.3);
+  ASSERT_EQ(validate(p), ProblemStatus::kOk);
+  const int n = p.W_blocks.nonzero_blocks();
+  ASSERT_GE(n, 4);
+  const double inf = std::numeric_limits<double>::infinity();
+  for (int k = 0; k < n; ++k) {
+    for (int entry : {0, 4, 8}) {
+      FrictionContactProblem bad = p;
+      bad.W_blocks.blocks[static_cast<std::size_t>(k)](entry) = entry == 4 ? -inf : std::nan("");
+      EXPECT_EQ(validate(bad), ProblemStatus::kNonFinite) << k;
+      // A bad column after the non-finite block: still kNonFinite; before it: kBadSize.
+      if (k + 1 < n) {
+        bad.W_blocks.col[static_cast<std::size_t>(n - 1)] = -1;
+        EXPECT_EQ(validate(bad), ProblemStatus::kNonFinite) << k;
+      }
+      if (k > 0) {
+        bad.W_blocks.col[static_cast<std::size_t>(n - 1)] = p.W_blocks.col[static_cast<std::size_t>(n - 1)];
+        bad.W_blocks.col[0] = p.contacts;
+        EXPECT_EQ(validate(bad), ProblemStatus::kBadSize) << k;
+      }
+    }
+  }
+  FrictionContactProblem bad = p;
+  bad.q(bad.q.size() - 1) = inf;
+  EXPECT_EQ(validate(bad), ProblemStatus::kNonFinite);
+  // The largest finite double is finite.
+  bad = p;
+  bad.W_blocks.blocks[1](3) = std::numeric_limits<double>::max();
+  bad.q(1) = -std::numeric_limits<double>::max();
+  EXPECT_EQ(validate(bad), ProblemStatus::kOk);
+}
+
+// A block row without its diagonal block, or with it twice: kInvalidInput naming the contact.
+TEST(FrictionContact, MissingOrDuplicatedDiagonalBlockIsNamed) {
+  FrictionContactProblem p;
+  p.contacts = 3;
+  Eigen::MatrixXd W = Eigen::MatrixXd::Identity(9, 9);
+  W.block<3, 3>(0, 3) = W.block<3, 3>(3, 0) = 0.1 * Mat3::Identity();
+  p.W_blocks = to_block_sparse(W);
+  p.q = -Eigen::VectorXd::Ones(9);
+  p.mu = {0.3, 0.3, 0.3};
+  GaussSeidelOptions opt;
+  Eigen::VectorXd r, u;
+  ASSERT_EQ(solve_gauss_seidel(p, opt, r, u).status, GaussSeidelStatus::kConverged);
+  // Drop the diagonal block of row 2 (its only block): row 2 becomes empty.
+  FrictionContactProblem missing = p;
+  BlockSparseMatrix3& B = missing.W_blocks;
+  ASSERT_EQ(B.col.back(), 2);
+  B.col.pop_back();
+  B.blocks.pop_back();
+  B.row_start.back() -= 1;
+  ASSERT_EQ(validate(missing), ProblemStatus::kOk);
+  GaussSeidelResult res = solve_gauss_seidel(missing, opt, r, u);
+  EXPECT_EQ(res.status, GaussSeidelStatus::kInvalidInput);
+  EXPECT_EQ(res.bad_block, 2);
+  // Row 1 holds its diagonal block twice.
+  FrictionContactProblem twice = p;
+  BlockSparseMatrix3& T = twice.W_blocks;
+  const int k = T.row_start[1];
+  ASSERT_EQ(T.col[static_cast<std::size_t>(k)], 0);
+  T.col[static_cast<std::size_t>(k)] = 1;
+  ASSERT_EQ(validate(twice), ProblemStatus::kOk);
+  res = solve_gauss_seidel(twice, opt, r, u);
+  EXPECT_EQ(res.status, GaussSeidelStatus::kInvalidInput);
+  EXPECT_EQ(res.bad_block, 1);
+}
+
 TEST(FrictionContact, DeterministicBits) {
   Rng a(71), b(71);
   FrictionContactProblem pa = random_multibody(a, 5, 15, 0.6);
