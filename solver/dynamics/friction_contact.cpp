@@ -46,15 +46,17 @@ const char* to_string(GaussSeidelStatus s) {
 
 namespace {
 
-// Every one of x[0 .. n) finite (neither NaN nor infinite): its exponent bits are not all ones. Integer
-// operations without an early exit, which the compiler vectorises (validate() cost as much as the local
+// Every one of x[0 .. n) finite (neither NaN nor infinite): x - x is +0 exactly for a finite x and NaN
+// otherwise, so the OR of the bits of all x - x is zero iff all are finite. Packed subtractions and an
+// integer OR without an early exit, which the compiler vectorises (validate() cost as much as the local
 // solves on the 1-4-contact problems).
 bool all_finite(const double* x, std::size_t n) {
   std::uint64_t bad = 0;
   for (std::size_t i = 0; i < n; ++i) {
+    const double d = x[i] - x[i];
     std::uint64_t bits;
-    std::memcpy(&bits, x + i, sizeof bits);
-    bad |= static_cast<std::uint64_t>((bits & 0x7ff0000000000000ULL) == 0x7ff0000000000000ULL);
+    std::memcpy(&bits, &d, sizeof bits);
+    bad |= bits;
   }
   return bad == 0;
 }
