@@ -27,8 +27,13 @@ class LocalOperator {
   const Mat3& diagonal(int c) const { return B_.blocks[static_cast<std::size_t>(index_[static_cast<std::size_t>(m_ + 1 + c)])]; }
 
   // Gauss-Seidel state: u = W r + q, kept current by apply(). From r = 0 (every entry zero) u is q itself,
-  // without the product (the same values: q + W 0 differs from q at most in the sign of a zero).
-  void begin(const Eigen::VectorXd& q, const Eigen::VectorXd& r, Eigen::VectorXd& u) const;
+  // without the product (the same values: q + W 0 differs from q at most in the sign of a zero), and
+  // begin_from says so (true).
+  void begin(const Eigen::VectorXd& q, const Eigen::VectorXd& r, Eigen::VectorXd& u) const { begin_from(q, r, u); }
+  bool begin_from(const Eigen::VectorXd& q, const Eigen::VectorXd& r, Eigen::VectorXd& u) const;
+  // Every block row's blocks in non-decreasing column order (to_block_sparse's and the readers' layout):
+  // then the updates of a first sweep from r = 0 add up to u in the product's order (gauss_seidel).
+  bool rows_in_column_order() const { return rows_in_column_order_; }
   Vec3 velocity(int c, const Eigen::VectorXd& u, const Eigen::VectorXd& /*q*/) const { return u.segment<3>(3 * c); }
   void apply(int c, const Vec3& delta, Eigen::VectorXd& u) const {
     for (int k = index_[static_cast<std::size_t>(c)]; k < index_[static_cast<std::size_t>(c) + 1]; ++k) {
@@ -46,6 +51,7 @@ class LocalOperator {
   const BlockSparseMatrix3& B_;
   int m_ = 0;
   int bad_contact_ = -1;
+  bool rows_in_column_order_ = true;
   // One allocation for both: index_[0 .. m] the start of each block column in column_, index_[m + 1 + c]
   // the position of W_cc in B.blocks. (The tiny problems' solve is mostly fixed cost: each allocation
   // counts.)
@@ -124,6 +130,9 @@ extern template GaussSeidelResult gauss_seidel<BodyOperator>(const FrictionConta
 // fc3d_error_given_velocity with |q| given (the same bits when q_norm = p.q.norm()).
 double fc3d_error_given_velocity(const FrictionContactProblem& p, double q_norm, const Eigen::VectorXd& r,
                                  const Eigen::VectorXd& u);
+
+// fc3d_error_given_velocity at r = 0 (so |r| = 0) with u = q (so |u| = |q|): the same bits.
+double fc3d_error_at_zero(const FrictionContactProblem& p, double q_norm, const Eigen::VectorXd& u);
 
 // solve_gauss_seidel without its validate() and option checks, for solve_friction_contact, which has made
 // them already (validate() cost as much as the local solves on the 1-4-contact problems).

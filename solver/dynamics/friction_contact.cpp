@@ -273,6 +273,15 @@ double fc3d_error_given_velocity(const FrictionContactProblem& p, const Eigen::V
   return normalised_error(p, sum_of_terms(p, r, u), r, u);
 }
 
+double detail::fc3d_error_at_zero(const FrictionContactProblem& p, double q_norm, const Eigen::VectorXd& u) {
+  double sum = 0.0;
+  for (int c = 0; c < p.contacts; ++c)
+    sum += local_coulomb_error_squared(Vec3::Zero(), u.segment<3>(3 * c), p.mu[static_cast<std::size_t>(c)]);
+  double error = std::sqrt(sum);
+  if (q_norm > tol::kErrorNormFloor) error /= q_norm;
+  return error;
+}
+
 double detail::fc3d_error_given_velocity(const FrictionContactProblem& p, double q_norm, const Eigen::VectorXd& r,
                                          const Eigen::VectorXd& u) {
   return normalised_error(q_norm, sum_of_terms(p, r, u), r, u);
@@ -314,17 +323,21 @@ LocalOperator::LocalOperator(const BlockSparseMatrix3& B) : B_(B), m_(B.block_ro
   }
   for (std::size_t c = m; c > 0; --c) start[c] = start[c - 1];
   start[0] = 0;
+  for (int i = 0; i < m_ && rows_in_column_order_; ++i)
+    for (int k = B.row_start[static_cast<std::size_t>(i)] + 1; k < B.row_start[static_cast<std::size_t>(i) + 1]; ++k)
+      if (B.col[static_cast<std::size_t>(k)] < B.col[static_cast<std::size_t>(k) - 1]) rows_in_column_order_ = false;
   for (int i = 0; i < m_ && bad_contact_ < 0; ++i)
     if (diag[static_cast<std::size_t>(i)] < 0) bad_contact_ = i;
 }
 
-void LocalOperator::begin(const Eigen::VectorXd& q, const Eigen::VectorXd& r, Eigen::VectorXd& u) const {
+bool LocalOperator::begin_from(const Eigen::VectorXd& q, const Eigen::VectorXd& r, Eigen::VectorXd& u) const {
   u = q;
   for (Eigen::Index i = 0; i < r.size(); ++i)
     if (r[i] != 0.0) {
       block_product_add(B_, r, u);
-      return;
+      return false;
     }
+  return true;
 }
 
 void LocalOperator::product(const Eigen::VectorXd& x, Eigen::VectorXd& y) const {
@@ -613,8 +626,21 @@ GaussSeidelResult gauss_seidel(const FrictionContactProblem& p, const GaussSeide
   GaussSeidelResult res;
   const int m = p.contacts;
   const double q_norm = p.q.norm();   // of every error evaluation (fc3d_error_given_velocity's own, once)
-  op.begin(p.q, r, u);
-  res.error = fc3d_error_given_velocity(p, q_norm, r, u);
+  // Local form from r = 0 (every entry zero): u = q without the product, and the error's normalisation
+  // max(|q|, |r|, |u|) is |q| (the same bits: |r| = 0, u == q). Then, with the block rows in column order,
+  // u after the first sweep (forward in every order) is bit for bit W r + q as the product computes it:
+  // each u_i was q_i plus W_ij r_j (r_j = delta_j, the change from 0, exact) added for the contacts j in
+  // increasing order, the product's order, by the same 3x3 expression; the contacts the sweep left at zero
+  // add +-0 there. So the sweep's error is the exact one, and the confirmation's product is not needed.
+  bool exact_after_first_sweep = false;
+  if constexpr (std::is_same_v<Op, LocalOperator>) {
+    const bool from_zero = op.begin_from(p.q, r, u);
+    exact_after_first_sweep = from_zero && op.rows_in_column_order();
+    res.error = from_zero ? fc3d_error_at_zero(p, q_norm, u) : fc3d_error_given_velocity(p, q_norm, r, u);
+  } else {
+    op.begin(p.q, r, u);
+    res.error = fc3d_error_given_velocity(p, q_norm, r, u);
+  }
   ++res.full_error_checks;
   if (res.error <= opt.tolerance) {
     res.status = GaussSeidelStatus::kConverged;
@@ -658,10 +684,15 @@ GaussSeidelResult gauss_seidel(const FrictionContactProblem& p, const GaussSeide
       return res;
     }
     if (cheap <= opt.tolerance || sweep + 1 == opt.max_sweeps) {
-      // Confirm on u recomputed from scratch (this also clears the rounding drift of the updates).
-      op.begin(p.q, r, u);
-      ++res.full_error_checks;
-      res.error = fc3d_error_given_velocity(p, q_norm, r, u);
+      // Confirm on u recomputed from scratch (this also clears the rounding drift of the updates), unless u
+      // is already exactly that (the first sweep from r = 0, above).
+      if (sweep == 0 && exact_after_first_sweep) {
+        res.error = cheap;
+      } else {
+        op.begin(p.q, r, u);
+        ++res.full_error_checks;
+        res.error = fc3d_error_given_velocity(p, q_norm, r, u);
+      }
       if (res.error <= opt.tolerance) {
         res.status = GaussSeidelStatus::kConverged;
         return res;

@@ -116,6 +116,72 @@ TEST(FrictionContact, GaussSeidelReachesToleranceOnMultibodyProblems) {
   }
 }
 
+// After the first sweep from r = 0 the local form takes the u kept by the updates as exact (no product to
+// confirm): it must be W r + q bit for bit, and the error the exact fc3d_error of the returned r, on sparse
+// multibody W, dense W (every block coupled), asymmetric W, sweeps that stop at one sweep converged or at
+// the cap, every order, with and without relaxation.
+TEST(FrictionContact, FirstSweepFromZeroKeepsTheExactVelocity) {
+  Rng rng(12);
+  int converged = 0, capped = 0;
+  for (int trial = 0; trial < 60; ++trial) {
+    FrictionContactProblem p = random_multibody(rng, 1 + trial % 5, 1 + trial % 9, rng.uniform(0.0, 1.0));
+    if (trial % 3 == 1) {   // dense: every pair of contacts coupled, and slightly asymmetric
+      Eigen::MatrixXd W = to_dense(p.W_blocks);
+      const Eigen::MatrixXd A = Eigen::MatrixXd::Random(W.rows(), W.cols());
+      W = (W + A * A.transpose() + 1e-3 * A).eval();
+      p.W_blocks = to_block_sparse(W);
+    }
+    GaussSeidelOptions opt;
+    opt.max_sweeps = 1;
+    // Stop at the cap, or converged at the first sweep (just below the error of r = 0).
+    opt.tolerance = trial % 2 == 0 ? 0.0 : 0.999 * fc3d_error(p, Eigen::VectorXd::Zero(3 * p.contacts));
+    opt.order = trial % 4 < 2 ? SweepOrder::kForward : SweepOrder::kSymmetric;
+    opt.relaxation = trial % 5 == 0 ? 1.3 : 1.0;
+    Eigen::VectorXd r, u;
+    const GaussSeidelResult res = solve_gauss_seidel(p, opt, r, u);
+    ASSERT_TRUE(res.status == GaussSeidelStatus::kConverged || res.status == GaussSeidelStatus::kMaxSweeps) << trial;
+    if (res.sweeps == 0) continue;   // r = 0 already met the tolerance
+    (res.status == GaussSeidelStatus::kConverged ? converged : capped)++;
+    Eigen::VectorXd u_check;
+    compute_velocity(p, r, u_check);
+    EXPECT_EQ(u, u_check) << trial;
+    EXPECT_EQ(res.error, fc3d_error(p, r)) << trial;
+    EXPECT_EQ(res.full_error_checks, 1) << trial;   // the start's, no confirmation product
+  }
+  EXPECT_GT(converged, 10);
+  EXPECT_GT(capped, 10);
+}
+
+// With a block row out of column order the first sweep's u is not in the product's order: the solve
+// confirms on the product, and the answer is the same as with the rows sorted.
+TEST(FrictionContact, UnsortedRowsAreConfirmedByTheProduct) {
+  Rng rng(13);
+  FrictionContactProblem p = random_multibody(rng, 2, 4, 0.5);
+  Eigen::MatrixXd W = to_dense(p.W_blocks);
+  const Eigen::MatrixXd A = Eigen::MatrixXd::Random(W.rows(), W.cols());
+  p.W_blocks = to_block_sparse((W + A * A.transpose()).eval());
+  FrictionContactProblem unsorted = p;
+  BlockSparseMatrix3& B = unsorted.W_blocks;
+  const std::size_t a = static_cast<std::size_t>(B.row_start[1]), b = a + 1;
+  ASSERT_LT(b, static_cast<std::size_t>(B.row_start[2]));
+  std::swap(B.col[a], B.col[b]);
+  std::swap(B.blocks[a], B.blocks[b]);
+  ASSERT_EQ(to_dense(B), to_dense(p.W_blocks));
+  GaussSeidelOptions opt;
+  opt.max_sweeps = 1;
+  opt.tolerance = 0.0;
+  Eigen::VectorXd r1, u1, r2, u2;
+  const GaussSeidelResult x = solve_gauss_seidel(p, opt, r1, u1);
+  const GaussSeidelResult y = solve_gauss_seidel(unsorted, opt, r2, u2);
+  EXPECT_EQ(x.full_error_checks, 1);
+  EXPECT_EQ(y.full_error_checks, 2);
+  Eigen::VectorXd u_check;
+  compute_velocity(unsorted, r2, u_check);
+  EXPECT_EQ(u2, u_check);
+  EXPECT_EQ(y.error, fc3d_error(unsorted, r2));
+  EXPECT_NEAR(x.error, y.error, 1e-14);
+}
+
 TEST(FrictionContact, WarmStartFromSolutionConvergesImmediately) {
   Rng rng(21);
   FrictionContactProblem p = random_multibody(rng, 5, 15, 0.4);
