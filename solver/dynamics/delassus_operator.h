@@ -47,8 +47,20 @@ class LocalOperator {
 
   const BlockSparseMatrix3& rows() const { return B_; }
 
+  // prox Newton's pivot reuse on the Newton systems built on this operator (prox_newton.cpp's LocalSystem,
+  // which the shared proximal loop constructs from the operator alone, so the setting and the counts travel
+  // with it): the tolerance of FrictionSolverOptions::refactor_tolerance, and how many factorisations reused
+  // the previous pivot order (klu_refactor, solve accepted) or tried and were factorised afresh.
+  struct PivotReuse {
+    double tolerance = -1.0;   // < 0: never reuse
+    int refactorisations = 0;
+    int rejections = 0;
+  };
+  PivotReuse& pivot_reuse() const { return pivot_reuse_; }
+
  private:
   const BlockSparseMatrix3& B_;
+  mutable PivotReuse pivot_reuse_;
   int m_ = 0;
   int bad_contact_ = -1;
   bool rows_in_column_order_ = true;

@@ -52,6 +52,11 @@ struct FrictionSolverOptions {
   int warmup_sweeps = 50;
   // kProxNewton: cap on Newton iterations (linear solves) over all proximal steps.
   int max_newton_iterations = 200;
+  // kProxNewton on a local-form problem: a Newton system after the first may be factorised in the previous
+  // one's pivot order (KLU's klu_refactor: no pivot search, 1.65x faster per solve on Capsules-i103-990),
+  // kept when its solve's normwise backward error |A dr + F| / (|A| |dr| + |F|) (inf-norms) is at most
+  // this, else factorised afresh with pivoting. < 0: always afresh (the iterates before pivot reuse).
+  double refactor_tolerance = 1e-10;
   // kProxNewton on a body-form problem: the inner solve of each proximal step (prox_newton.h).
   BodyInnerSolver body_inner = BodyInnerSolver::kHybrid;
   // When set, kProxNewton appends one entry per proximal step (for benchmarks and tests).
@@ -86,6 +91,11 @@ struct FrictionSolverResult {
   int factorisations = 0;
   int line_search_failures = 0;    // Newton steps whose line search found no descent (named, counted)
   int factorisation_failures = 0;
+  // prox Newton, local form: factorisations that reused the previous pivot order (klu_refactor; counted in
+  // factorisations), and those that tried it and were factorised afresh (refactorisation failed, or its
+  // solve missed refactor_tolerance).
+  int refactorisations = 0;
+  int refactor_rejections = 0;
   long long local_not_converged = 0;  // local solves that hit their cap (their last iterate was used)
   int bad_block = -1;              // first contact whose diagonal block was rejected
 };

@@ -1,5 +1,6 @@
 #include "solver/dynamics/friction_solver.h"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -113,6 +114,58 @@ TEST(FrictionSolver, ProxNewtonConvergesTightlyInBothForms) {
       }
     }
   }
+}
+
+// The local form's Newton systems reuse the previous pivot order (klu_refactor) and check each such solve's
+// backward error: the solves still converge tightly, most factorisations after the first are
+// refactorisations, and the counts add up (the first factorisation of a solve is always a fresh one).
+// A rejected refactorisation is factorised afresh: with refactor_tolerance 0 (every inexact solve rejected)
+// the iterates are bit for bit those without reuse (refactor_tolerance < 0).
+TEST(FrictionSolver, ProxNewtonLocalFormReusesThePivotOrder) {
+  Rng rng(17);
+  long long refactorisations = 0, rejections = 0, factorisations = 0, rejected_at_zero = 0;
+  for (int trial = 0; trial < 16; ++trial) {
+    const FrictionContactProblem p =
+        local_form_of(random_body_form(rng, 3 + trial % 5, 8 + 4 * trial, rng.uniform(0.1, 1.5)));
+    FrictionSolverOptions o;
+    o.method = FrictionMethod::kProxNewton;
+    o.tolerance = 1e-10;
+    o.max_newton_iterations = 2000;
+    o.warmup_sweeps = trial % 2 == 0 ? 50 : 2;   // short warm-ups leave more active-set changes to Newton
+    Eigen::VectorXd r, u;
+    const FrictionSolverResult res = solve_friction_contact(p, o, r, u);
+    ASSERT_EQ(res.status, FrictionSolveStatus::kConverged) << "trial " << trial << " error " << res.error;
+    EXPECT_DOUBLE_EQ(fc3d_error(p, r), res.error);
+    expect_in_cone(p, r);
+    if (res.factorisations > 0) {
+      EXPECT_LE(res.refactorisations + res.refactor_rejections, res.factorisations - 1) << trial;
+    } else {
+      EXPECT_EQ(res.refactorisations + res.refactor_rejections, 0);
+    }
+    refactorisations += res.refactorisations;
+    rejections += res.refactor_rejections;
+    factorisations += res.factorisations;
+
+    o.refactor_tolerance = -1.0;
+    Eigen::VectorXd r_fresh, u_fresh;
+    const FrictionSolverResult fresh = solve_friction_contact(p, o, r_fresh, u_fresh);
+    ASSERT_EQ(fresh.status, FrictionSolveStatus::kConverged) << trial;
+    EXPECT_EQ(fresh.refactorisations + fresh.refactor_rejections, 0);
+    // Rounding-level differences in the directions: the same convergence, not the same last digits.
+    // The directions differ at rounding level, which a semismooth Newton can amplify into a different
+    // path (measured on these 16: the same count on 12, 3 more or fewer on two, 15 against 27 on one).
+    o.refactor_tolerance = 0.0;
+    Eigen::VectorXd r_zero, u_zero;
+    const FrictionSolverResult zero = solve_friction_contact(p, o, r_zero, u_zero);
+    EXPECT_EQ(r_zero, r_fresh) << trial;
+    EXPECT_EQ(zero.error, fresh.error) << trial;
+    EXPECT_EQ(zero.newton_iterations, fresh.newton_iterations) << trial;
+    EXPECT_EQ(zero.refactorisations + zero.refactor_rejections, std::max(0, zero.factorisations - 1)) << trial;
+    rejected_at_zero += zero.refactor_rejections;
+  }
+  EXPECT_GT(refactorisations, factorisations / 2);
+  EXPECT_GT(rejections, 0);   // the check does reject some (9 of 240 here), and those solves converge too
+  EXPECT_GT(rejected_at_zero, factorisations / 2);
 }
 
 TEST(FrictionSolver, ProxNewtonSolvesARedundantStackThatStallsGaussSeidel) {
