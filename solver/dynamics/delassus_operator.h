@@ -8,6 +8,7 @@
 // Internal to the solvers (friction_contact.cpp, prox_newton.cpp); callers use solve_friction_contact().
 #pragma once
 
+#include <memory>
 #include <vector>
 
 #include <Eigen/Core>
@@ -24,7 +25,7 @@ class LocalOperator {
   bool ok() const { return bad_contact_ < 0; }
   int bad_contact() const { return bad_contact_; }
   int contacts() const { return m_; }
-  const Mat3& diagonal(int c) const { return B_.blocks[static_cast<std::size_t>(index_[static_cast<std::size_t>(m_ + 1 + c)])]; }
+  const Mat3& diagonal(int c) const { return B_.blocks[static_cast<std::size_t>(index_[m_ + 1 + c])]; }
 
   // Gauss-Seidel state: u = W r + q, kept current by apply(). From r = 0 (every entry zero) u is q itself,
   // without the product (the same values: q + W 0 differs from q at most in the sign of a zero), and
@@ -36,8 +37,8 @@ class LocalOperator {
   bool rows_in_column_order() const { return rows_in_column_order_; }
   Vec3 velocity(int c, const Eigen::VectorXd& u, const Eigen::VectorXd& /*q*/) const { return u.segment<3>(3 * c); }
   void apply(int c, const Vec3& delta, Eigen::VectorXd& u) const {
-    for (int k = index_[static_cast<std::size_t>(c)]; k < index_[static_cast<std::size_t>(c) + 1]; ++k) {
-      const ColumnBlock& e = column_[static_cast<std::size_t>(k)];
+    for (int k = index_[c]; k < index_[c + 1]; ++k) {
+      const ColumnBlock& e = column_[k];
       u.segment<3>(3 * e.row).noalias() += e.W * delta;
     }
   }
@@ -64,16 +65,17 @@ class LocalOperator {
   int m_ = 0;
   int bad_contact_ = -1;
   bool rows_in_column_order_ = true;
-  // One allocation for both: index_[0 .. m] the start of each block column in column_, index_[m + 1 + c]
-  // the position of W_cc in B.blocks. (The tiny problems' solve is mostly fixed cost: each allocation
-  // counts.)
-  std::vector<int> index_;
   // Block column c of W (no symmetry assumed): its blocks W_ic with their block rows i, in increasing i.
   struct ColumnBlock {
     Mat3 W;
     int row;
   };
-  std::vector<ColumnBlock> column_;
+  // One allocation for both arrays (the tiny problems' solve is mostly fixed cost: each allocation
+  // counts): column_ (the blocks of column c at column_[index_[c] .. index_[c + 1])), then index_ (m + 1
+  // column starts, then at index_[m + 1 + c] the position of W_cc in B.blocks).
+  std::unique_ptr<unsigned char[]> storage_;
+  ColumnBlock* column_ = nullptr;
+  int* index_ = nullptr;
 };
 
 class BodyOperator {

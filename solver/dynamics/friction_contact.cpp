@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstring>
+#include <memory>
 #include <type_traits>
 
 #include <Eigen/Cholesky>
@@ -300,19 +301,25 @@ namespace detail {
 // ------------------------------------------------------------------ the two operators
 LocalOperator::LocalOperator(const BlockSparseMatrix3& B) : B_(B), m_(B.block_rows) {
   const std::size_t m = static_cast<std::size_t>(m_);
-  index_.assign(2 * m + 1, 0);
-  int* start = index_.data();        // m + 1 column starts
-  int* diag = index_.data() + m + 1;   // m diagonal positions (-1: none yet)
-  std::fill(diag, diag + m, -1);
+  const std::size_t nnz = B.blocks.size();
+  static_assert(sizeof(ColumnBlock) % alignof(int) == 0 && alignof(ColumnBlock) <= __STDCPP_DEFAULT_NEW_ALIGNMENT__,
+                "the int array follows the column blocks in one new[] allocation");
+  storage_.reset(new unsigned char[nnz * sizeof(ColumnBlock) + (2 * m + 1) * sizeof(int)]);
+  column_ = reinterpret_cast<ColumnBlock*>(storage_.get());
+  std::uninitialized_default_construct_n(column_, nnz);
+  index_ = reinterpret_cast<int*>(storage_.get() + nnz * sizeof(ColumnBlock));
+  std::uninitialized_fill_n(index_, m + 1, 0);         // m + 1 column starts
+  std::uninitialized_fill_n(index_ + m + 1, m, -1);    // m diagonal positions (-1: none yet)
+  int* start = index_;
+  int* diag = index_ + m + 1;
   // Column counts at start[c + 1], prefix-summed; then each block is placed at start[c] (its column's fill
   // position), which advances start[c] to the next column's start: shifted back by one at the end.
   for (int c : B.col) ++start[static_cast<std::size_t>(c) + 1];
   for (std::size_t c = 0; c < m; ++c) start[c + 1] += start[c];
-  column_.resize(B.blocks.size());
   for (int i = 0; i < m_; ++i) {
     for (int k = B.row_start[static_cast<std::size_t>(i)]; k < B.row_start[static_cast<std::size_t>(i) + 1]; ++k) {
       const int j = B.col[static_cast<std::size_t>(k)];
-      ColumnBlock& e = column_[static_cast<std::size_t>(start[static_cast<std::size_t>(j)]++)];
+      ColumnBlock& e = column_[start[j]++];
       e.row = i;
       e.W = B.blocks[static_cast<std::size_t>(k)];
       if (i == j) {

@@ -264,29 +264,40 @@ inline bool clearly_well_conditioned(const Mat3& S) {
 
 }  // namespace
 
-LocalStatus prepare_local_coulomb(const Mat3& W, double mu, LocalCoulombBlock& block) {
-  block = LocalCoulombBlock{};
-  block.W = W;
-  block.mu = mu;
-  if (!W.allFinite() || !std::isfinite(mu) || mu < 0.0) return LocalStatus::kInvalidInput;
+namespace {
+
+// The checks and factors of prepare_local_coulomb; W_inverse and split are written only when it succeeds.
+bool check_and_factor(const Mat3& W, double mu, Mat3& W_inverse, double& split) {
+  if (!W.allFinite() || !std::isfinite(mu) || mu < 0.0) return false;
   const double scale = W.cwiseAbs().maxCoeff();
-  if (!(scale > 0.0)) return LocalStatus::kInvalidInput;
-  if ((W - W.transpose()).cwiseAbs().maxCoeff() > tol::kLocalBlockAsymmetry * scale) {
-    return LocalStatus::kInvalidInput;
-  }
+  if (!(scale > 0.0)) return false;
+  if ((W - W.transpose()).cwiseAbs().maxCoeff() > tol::kLocalBlockAsymmetry * scale) return false;
   // Positive definiteness of the symmetric part (x^T W x > 0): it makes W + sigma P_T invertible with a
   // positive Schur complement for every sigma >= 0, which is all the slide bracket needs.
   const Mat3 sym = 0.5 * (W + W.transpose());
   if (!clearly_well_conditioned(sym)) {
     Eigen::SelfAdjointEigenSolver<Mat3> eig(sym, Eigen::EigenvaluesOnly);
     const Vec3 ev = eig.eigenvalues();
-    if (!(ev(0) > tol::kLocalBlockMinEigenRatio * ev(2))) return LocalStatus::kInvalidInput;
+    if (!(ev(0) > tol::kLocalBlockMinEigenRatio * ev(2))) return false;
   }
-  block.W_inverse = W.inverse();
-  if (!block.W_inverse.allFinite()) return LocalStatus::kInvalidInput;
-  block.split = 0.5 * (W(1, 1) + W(2, 2));
-  block.valid = true;
-  return LocalStatus::kStick;
+  W_inverse = W.inverse();
+  if (!W_inverse.allFinite()) return false;
+  split = 0.5 * (W(1, 1) + W(2, 2));
+  return true;
+}
+
+}  // namespace
+
+LocalStatus prepare_local_coulomb(const Mat3& W, double mu, LocalCoulombBlock& block) {
+  // Every field written once (no reset of the whole block first: on the 1-4-contact problems the blocks'
+  // preparation is a fifth of a solve).
+  block.W = W;
+  block.mu = mu;
+  block.valid = check_and_factor(W, mu, block.W_inverse, block.split);
+  if (block.valid) return LocalStatus::kStick;
+  block.W_inverse.setIdentity();   // as a default-constructed block
+  block.split = 1.0;
+  return LocalStatus::kInvalidInput;
 }
 
 LocalStatus solve_local_coulomb(const LocalCoulombBlock& blk, const Vec3& b, Vec3& r, int* iterations,
