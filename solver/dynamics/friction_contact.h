@@ -146,7 +146,7 @@ struct GaussSeidelResult {
   ProblemStatus problem_status = ProblemStatus::kOk;
   int sweeps = 0;
   double error = 0.0;               // fc3d_error of the returned r, recomputed from scratch
-  int full_error_checks = 0;        // products u = W r + q done to confirm convergence
+  int full_error_checks = 0;        // errors evaluated on u = W r + q from scratch (the start: u = q from r = 0)
   long long local_not_converged = 0;  // local solves that hit their cap (their last iterate was used)
   int bad_block = -1;               // first contact whose diagonal block was rejected
   // kColoured on a body form: the colours and the contacts of the serial overflow set (else 0).
@@ -158,7 +158,9 @@ struct GaussSeidelResult {
 // date by the updates; body form: recomputed from the body velocities, about a third of a sweep; either
 // way one cone projection per contact); when that drops to the tolerance, u is recomputed from scratch
 // (one product with W) and the sweep only counts as converged if the exact error is <= tolerance too.
-// So the reported error is always the exact fc3d_error of the returned r.
+// So the reported error is always the exact fc3d_error of the returned r. (One exception, with the same
+// result: in the local form, after the first sweep from r = 0 with the block rows in column order, the u
+// of the updates is bit for bit the product's, so it is not recomputed; see gauss_seidel().)
 //
 // Per contact: b = u_c - W_cc r_c, r_c <- solve_local_coulomb(W_cc, b), then the change is applied: in the
 // local form u += W_:c (r_c new - old) with W_:c read from a block-column copy of W built once (no
