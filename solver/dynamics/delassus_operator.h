@@ -8,6 +8,7 @@
 // Internal to the solvers (friction_contact.cpp, prox_newton.cpp); callers use solve_friction_contact().
 #pragma once
 
+#include <memory>
 #include <vector>
 
 #include <Eigen/Core>
@@ -24,14 +25,22 @@ class LocalOperator {
   bool ok() const { return bad_contact_ < 0; }
   int bad_contact() const { return bad_contact_; }
   int contacts() const { return m_; }
-  const Mat3& diagonal(int c) const { return diag_[static_cast<std::size_t>(c)]; }
+  const Mat3& diagonal(int c) const { return B_.blocks[static_cast<std::size_t>(index_[m_ + 1 + c])]; }
 
-  // Gauss-Seidel state: u = W r + q, kept current by apply().
-  void begin(const Eigen::VectorXd& q, const Eigen::VectorXd& r, Eigen::VectorXd& u) const;
+  // Gauss-Seidel state: u = W r + q, kept current by apply(). From r = 0 (every entry zero) u is q itself,
+  // without the product (the same values: q + W 0 differs from q at most in the sign of a zero), and
+  // begin_from says so (true).
+  void begin(const Eigen::VectorXd& q, const Eigen::VectorXd& r, Eigen::VectorXd& u) const { begin_from(q, r, u); }
+  bool begin_from(const Eigen::VectorXd& q, const Eigen::VectorXd& r, Eigen::VectorXd& u) const;
+  // Every block row's blocks in non-decreasing column order (to_block_sparse's and the readers' layout):
+  // then the updates of a first sweep from r = 0 add up to u in the product's order (gauss_seidel).
+  bool rows_in_column_order() const { return rows_in_column_order_; }
   Vec3 velocity(int c, const Eigen::VectorXd& u, const Eigen::VectorXd& /*q*/) const { return u.segment<3>(3 * c); }
   void apply(int c, const Vec3& delta, Eigen::VectorXd& u) const {
-    for (int k = col_start_[static_cast<std::size_t>(c)]; k < col_start_[static_cast<std::size_t>(c) + 1]; ++k)
-      u.segment<3>(3 * col_row_[static_cast<std::size_t>(k)]).noalias() += col_blocks_[static_cast<std::size_t>(k)] * delta;
+    for (int k = index_[c]; k < index_[c + 1]; ++k) {
+      const ColumnBlock& e = column_[k];
+      u.segment<3>(3 * e.row).noalias() += e.W * delta;
+    }
   }
   void refresh(const Eigen::VectorXd& /*q*/, Eigen::VectorXd& /*u*/) const {}   // u is always current
   // y = W x.
@@ -39,13 +48,34 @@ class LocalOperator {
 
   const BlockSparseMatrix3& rows() const { return B_; }
 
+  // prox Newton's pivot reuse on the Newton systems built on this operator (prox_newton.cpp's LocalSystem,
+  // which the shared proximal loop constructs from the operator alone, so the setting and the counts travel
+  // with it): the tolerance of FrictionSolverOptions::refactor_tolerance, and how many factorisations reused
+  // the previous pivot order (klu_refactor, solve accepted) or tried and were factorised afresh.
+  struct PivotReuse {
+    double tolerance = -1.0;   // < 0: never reuse
+    int refactorisations = 0;
+    int rejections = 0;
+  };
+  PivotReuse& pivot_reuse() const { return pivot_reuse_; }
+
  private:
   const BlockSparseMatrix3& B_;
+  mutable PivotReuse pivot_reuse_;
   int m_ = 0;
   int bad_contact_ = -1;
-  std::vector<Mat3> diag_;
-  std::vector<int> col_start_, col_row_;
-  std::vector<Mat3> col_blocks_;
+  bool rows_in_column_order_ = true;
+  // Block column c of W (no symmetry assumed): its blocks W_ic with their block rows i, in increasing i.
+  struct ColumnBlock {
+    Mat3 W;
+    int row;
+  };
+  // One allocation for both arrays (the tiny problems' solve is mostly fixed cost: each allocation
+  // counts): column_ (the blocks of column c at column_[index_[c] .. index_[c + 1])), then index_ (m + 1
+  // column starts, then at index_[m + 1 + c] the position of W_cc in B.blocks).
+  std::unique_ptr<unsigned char[]> storage_;
+  ColumnBlock* column_ = nullptr;
+  int* index_ = nullptr;
 };
 
 class BodyOperator {
@@ -110,6 +140,18 @@ extern template GaussSeidelResult gauss_seidel<LocalOperator>(const FrictionCont
 extern template GaussSeidelResult gauss_seidel<BodyOperator>(const FrictionContactProblem&, const GaussSeidelOptions&,
                                                              BodyOperator&, const std::vector<LocalCoulombBlock>&,
                                                              std::vector<double>&, Eigen::VectorXd&, Eigen::VectorXd&);
+
+// fc3d_error_given_velocity with |q| given (the same bits when q_norm = p.q.norm()).
+double fc3d_error_given_velocity(const FrictionContactProblem& p, double q_norm, const Eigen::VectorXd& r,
+                                 const Eigen::VectorXd& u);
+
+// fc3d_error_given_velocity at r = 0 (so |r| = 0) with u = q (so |u| = |q|): the same bits.
+double fc3d_error_at_zero(const FrictionContactProblem& p, double q_norm, const Eigen::VectorXd& u);
+
+// solve_gauss_seidel without its validate() and option checks, for solve_friction_contact, which has made
+// them already (validate() cost as much as the local solves on the 1-4-contact problems).
+GaussSeidelResult solve_gauss_seidel_validated(const FrictionContactProblem& p, const GaussSeidelOptions& opt,
+                                               Eigen::VectorXd& r, Eigen::VectorXd& u);
 
 // Prepares the diagonal blocks of op; returns the first rejected contact, or -1.
 template <class Op>

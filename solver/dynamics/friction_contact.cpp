@@ -2,6 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <memory>
 #include <type_traits>
 
 #include <Eigen/Cholesky>
@@ -41,6 +44,26 @@ const char* to_string(GaussSeidelStatus s) {
   }
   return "unknown";
 }
+
+namespace {
+
+// Every one of x[0 .. n) finite (neither NaN nor infinite): x - x is +0 exactly for a finite x and NaN
+// otherwise, so the OR of the bits of all x - x is zero iff all are finite. Packed subtractions and an
+// integer OR without an early exit, which the compiler vectorises (validate() cost as much as the local
+// solves on the 1-4-contact problems).
+bool all_finite(const double* x, std::size_t n) {
+  std::uint64_t bad = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const double d = x[i] - x[i];
+    std::uint64_t bits;
+    std::memcpy(&bits, &d, sizeof bits);
+    bad |= bits;
+  }
+  return bad == 0;
+}
+static_assert(sizeof(Mat3) == 9 * sizeof(double), "a std::vector<Mat3> is read as 9 doubles a block");
+
+}  // namespace
 
 ProblemStatus validate(const FrictionContactProblem& p) {
   const int m = p.contacts;
@@ -90,12 +113,18 @@ ProblemStatus validate(const FrictionContactProblem& p) {
         return ProblemStatus::kBadSize;
       }
     }
-    for (std::size_t k = 0; k < B.blocks.size(); ++k) {
-      if (B.col[k] < 0 || B.col[k] >= m) return ProblemStatus::kBadSize;
-      if (!B.blocks[k].allFinite()) return ProblemStatus::kNonFinite;
+    // Fast path: every column in range and every entry finite, in two branch-free passes; otherwise the
+    // first offending block decides between kBadSize and kNonFinite, as the per-block loop always did.
+    bool cols_ok = true;
+    for (int c : B.col) cols_ok &= c >= 0 && c < m;
+    if (!cols_ok || !all_finite(B.blocks.empty() ? nullptr : B.blocks.front().data(), 9 * B.blocks.size())) {
+      for (std::size_t k = 0; k < B.blocks.size(); ++k) {
+        if (B.col[k] < 0 || B.col[k] >= m) return ProblemStatus::kBadSize;
+        if (!B.blocks[k].allFinite()) return ProblemStatus::kNonFinite;
+      }
     }
   }
-  if (!p.q.allFinite()) return ProblemStatus::kNonFinite;
+  if (!all_finite(p.q.data(), static_cast<std::size_t>(p.q.size()))) return ProblemStatus::kNonFinite;
   for (double mu : p.mu) {
     if (!std::isfinite(mu) || mu < 0.0) return ProblemStatus::kNonFinite;
   }
@@ -204,13 +233,17 @@ void compute_velocity(const FrictionContactProblem& p, const Eigen::VectorXd& r,
 
 namespace {
 
-// sqrt(sum of the per-contact terms) over Siconos' normalisation max(|q|, |r|, |u|) (none below the floor).
-double normalised_error(const FrictionContactProblem& p, double sum, const Eigen::VectorXd& r,
-                        const Eigen::VectorXd& u) {
+// sqrt(sum of the per-contact terms) over Siconos' normalisation max(|q|, |r|, |u|) (none below the floor),
+// |q| given (a solve computes it once).
+double normalised_error(double q_norm, double sum, const Eigen::VectorXd& r, const Eigen::VectorXd& u) {
   double error = std::sqrt(sum);
-  const double scale = std::max(p.q.norm(), std::max(r.norm(), u.norm()));
+  const double scale = std::max(q_norm, std::max(r.norm(), u.norm()));
   if (scale > tol::kErrorNormFloor) error /= scale;
   return error;
+}
+double normalised_error(const FrictionContactProblem& p, double sum, const Eigen::VectorXd& r,
+                        const Eigen::VectorXd& u) {
+  return normalised_error(p.q.norm(), sum, r, u);
 }
 
 // The error of fc3d_error_given_velocity from its per-contact terms, summed in contact order (so the same
@@ -224,13 +257,35 @@ double fc3d_error_from_terms(const FrictionContactProblem& p, const std::vector<
 
 }  // namespace
 
-double fc3d_error_given_velocity(const FrictionContactProblem& p, const Eigen::VectorXd& r,
-                                 const Eigen::VectorXd& u) {
+namespace {
+
+double sum_of_terms(const FrictionContactProblem& p, const Eigen::VectorXd& r, const Eigen::VectorXd& u) {
   double sum = 0.0;
   for (int c = 0; c < p.contacts; ++c) {
     sum += local_coulomb_error_squared(r.segment<3>(3 * c), u.segment<3>(3 * c), p.mu[static_cast<std::size_t>(c)]);
   }
-  return normalised_error(p, sum, r, u);
+  return sum;
+}
+
+}  // namespace
+
+double fc3d_error_given_velocity(const FrictionContactProblem& p, const Eigen::VectorXd& r,
+                                 const Eigen::VectorXd& u) {
+  return normalised_error(p, sum_of_terms(p, r, u), r, u);
+}
+
+double detail::fc3d_error_at_zero(const FrictionContactProblem& p, double q_norm, const Eigen::VectorXd& u) {
+  double sum = 0.0;
+  for (int c = 0; c < p.contacts; ++c)
+    sum += local_coulomb_error_squared(Vec3::Zero(), u.segment<3>(3 * c), p.mu[static_cast<std::size_t>(c)]);
+  double error = std::sqrt(sum);
+  if (q_norm > tol::kErrorNormFloor) error /= q_norm;
+  return error;
+}
+
+double detail::fc3d_error_given_velocity(const FrictionContactProblem& p, double q_norm, const Eigen::VectorXd& r,
+                                         const Eigen::VectorXd& u) {
+  return normalised_error(q_norm, sum_of_terms(p, r, u), r, u);
 }
 
 double fc3d_error(const FrictionContactProblem& p, const Eigen::VectorXd& r, Eigen::VectorXd* u_out) {
@@ -245,34 +300,51 @@ namespace detail {
 
 // ------------------------------------------------------------------ the two operators
 LocalOperator::LocalOperator(const BlockSparseMatrix3& B) : B_(B), m_(B.block_rows) {
-  diag_.assign(static_cast<std::size_t>(m_), Mat3::Zero());
-  col_start_.assign(static_cast<std::size_t>(m_) + 1, 0);
-  for (int c : B.col) ++col_start_[static_cast<std::size_t>(c) + 1];
-  for (int c = 0; c < m_; ++c) col_start_[static_cast<std::size_t>(c) + 1] += col_start_[static_cast<std::size_t>(c)];
-  col_row_.resize(B.blocks.size());
-  col_blocks_.resize(B.blocks.size());
-  std::vector<int> fill(col_start_.begin(), col_start_.end() - 1);
-  std::vector<char> has_diag(static_cast<std::size_t>(m_), 0);
+  const std::size_t m = static_cast<std::size_t>(m_);
+  const std::size_t nnz = B.blocks.size();
+  static_assert(sizeof(ColumnBlock) % alignof(int) == 0 && alignof(ColumnBlock) <= __STDCPP_DEFAULT_NEW_ALIGNMENT__,
+                "the int array follows the column blocks in one new[] allocation");
+  storage_.reset(new unsigned char[nnz * sizeof(ColumnBlock) + (2 * m + 1) * sizeof(int)]);
+  column_ = reinterpret_cast<ColumnBlock*>(storage_.get());
+  std::uninitialized_default_construct_n(column_, nnz);
+  index_ = reinterpret_cast<int*>(storage_.get() + nnz * sizeof(ColumnBlock));
+  std::uninitialized_fill_n(index_, m + 1, 0);         // m + 1 column starts
+  std::uninitialized_fill_n(index_ + m + 1, m, -1);    // m diagonal positions (-1: none yet)
+  int* start = index_;
+  int* diag = index_ + m + 1;
+  // Column counts at start[c + 1], prefix-summed; then each block is placed at start[c] (its column's fill
+  // position), which advances start[c] to the next column's start: shifted back by one at the end.
+  for (int c : B.col) ++start[static_cast<std::size_t>(c) + 1];
+  for (std::size_t c = 0; c < m; ++c) start[c + 1] += start[c];
   for (int i = 0; i < m_; ++i) {
     for (int k = B.row_start[static_cast<std::size_t>(i)]; k < B.row_start[static_cast<std::size_t>(i) + 1]; ++k) {
       const int j = B.col[static_cast<std::size_t>(k)];
-      const int slot = fill[static_cast<std::size_t>(j)]++;
-      col_row_[static_cast<std::size_t>(slot)] = i;
-      col_blocks_[static_cast<std::size_t>(slot)] = B.blocks[static_cast<std::size_t>(k)];
+      ColumnBlock& e = column_[start[j]++];
+      e.row = i;
+      e.W = B.blocks[static_cast<std::size_t>(k)];
       if (i == j) {
-        if (has_diag[static_cast<std::size_t>(i)] && bad_contact_ < 0) bad_contact_ = i;   // duplicated
-        has_diag[static_cast<std::size_t>(i)] = 1;
-        diag_[static_cast<std::size_t>(i)] = B.blocks[static_cast<std::size_t>(k)];
+        if (diag[static_cast<std::size_t>(i)] >= 0 && bad_contact_ < 0) bad_contact_ = i;   // duplicated
+        diag[static_cast<std::size_t>(i)] = k;
       }
     }
   }
+  for (std::size_t c = m; c > 0; --c) start[c] = start[c - 1];
+  start[0] = 0;
+  for (int i = 0; i < m_ && rows_in_column_order_; ++i)
+    for (int k = B.row_start[static_cast<std::size_t>(i)] + 1; k < B.row_start[static_cast<std::size_t>(i) + 1]; ++k)
+      if (B.col[static_cast<std::size_t>(k)] < B.col[static_cast<std::size_t>(k) - 1]) rows_in_column_order_ = false;
   for (int i = 0; i < m_ && bad_contact_ < 0; ++i)
-    if (!has_diag[static_cast<std::size_t>(i)]) bad_contact_ = i;
+    if (diag[static_cast<std::size_t>(i)] < 0) bad_contact_ = i;
 }
 
-void LocalOperator::begin(const Eigen::VectorXd& q, const Eigen::VectorXd& r, Eigen::VectorXd& u) const {
+bool LocalOperator::begin_from(const Eigen::VectorXd& q, const Eigen::VectorXd& r, Eigen::VectorXd& u) const {
   u = q;
-  block_product_add(B_, r, u);
+  for (Eigen::Index i = 0; i < r.size(); ++i)
+    if (r[i] != 0.0) {
+      block_product_add(B_, r, u);
+      return false;
+    }
+  return true;
 }
 
 void LocalOperator::product(const Eigen::VectorXd& x, Eigen::VectorXd& y) const {
@@ -560,8 +632,22 @@ GaussSeidelResult gauss_seidel(const FrictionContactProblem& p, const GaussSeide
   // kForward, kSymmetric, and kColoured on the local form (no body information: the kSymmetric order).
   GaussSeidelResult res;
   const int m = p.contacts;
-  op.begin(p.q, r, u);
-  res.error = fc3d_error_given_velocity(p, r, u);
+  const double q_norm = p.q.norm();   // of every error evaluation (fc3d_error_given_velocity's own, once)
+  // Local form from r = 0 (every entry zero): u = q without the product, and the error's normalisation
+  // max(|q|, |r|, |u|) is |q| (the same bits: |r| = 0, u == q). Then, with the block rows in column order,
+  // u after the first sweep (forward in every order) is bit for bit W r + q as the product computes it:
+  // each u_i was q_i plus W_ij r_j (r_j = delta_j, the change from 0, exact) added for the contacts j in
+  // increasing order, the product's order, by the same 3x3 expression; the contacts the sweep left at zero
+  // add +-0 there. So the sweep's error is the exact one, and the confirmation's product is not needed.
+  bool exact_after_first_sweep = false;
+  if constexpr (std::is_same_v<Op, LocalOperator>) {
+    const bool from_zero = op.begin_from(p.q, r, u);
+    exact_after_first_sweep = from_zero && op.rows_in_column_order();
+    res.error = from_zero ? fc3d_error_at_zero(p, q_norm, u) : fc3d_error_given_velocity(p, q_norm, r, u);
+  } else {
+    op.begin(p.q, r, u);
+    res.error = fc3d_error_given_velocity(p, q_norm, r, u);
+  }
   ++res.full_error_checks;
   if (res.error <= opt.tolerance) {
     res.status = GaussSeidelStatus::kConverged;
@@ -585,7 +671,7 @@ GaussSeidelResult gauss_seidel(const FrictionContactProblem& p, const GaussSeide
         res.status = GaussSeidelStatus::kNumericalFailure;
         res.sweeps = sweep + 1;
         op.begin(p.q, r, u);
-        res.error = fc3d_error_given_velocity(p, r, u);
+        res.error = fc3d_error_given_velocity(p, q_norm, r, u);
         return res;
       }
       if (relax) r_new = project_on_coulomb_cone(omega * r_new + (1.0 - omega) * r_old, blk.mu);
@@ -597,18 +683,23 @@ GaussSeidelResult gauss_seidel(const FrictionContactProblem& p, const GaussSeide
     }
     res.sweeps = sweep + 1;
     op.refresh(p.q, u);
-    const double cheap = fc3d_error_given_velocity(p, r, u);
+    const double cheap = fc3d_error_given_velocity(p, q_norm, r, u);
     if (!std::isfinite(cheap)) {
       res.status = GaussSeidelStatus::kNumericalFailure;
       op.begin(p.q, r, u);
-      res.error = fc3d_error_given_velocity(p, r, u);
+      res.error = fc3d_error_given_velocity(p, q_norm, r, u);
       return res;
     }
     if (cheap <= opt.tolerance || sweep + 1 == opt.max_sweeps) {
-      // Confirm on u recomputed from scratch (this also clears the rounding drift of the updates).
-      op.begin(p.q, r, u);
-      ++res.full_error_checks;
-      res.error = fc3d_error_given_velocity(p, r, u);
+      // Confirm on u recomputed from scratch (this also clears the rounding drift of the updates), unless u
+      // is already exactly that (the first sweep from r = 0, above).
+      if (sweep == 0 && exact_after_first_sweep) {
+        res.error = cheap;
+      } else {
+        op.begin(p.q, r, u);
+        ++res.full_error_checks;
+        res.error = fc3d_error_given_velocity(p, q_norm, r, u);
+      }
       if (res.error <= opt.tolerance) {
         res.status = GaussSeidelStatus::kConverged;
         return res;
@@ -657,6 +748,14 @@ GaussSeidelResult solve_gauss_seidel(const FrictionContactProblem& p, const Gaus
     res.status = GaussSeidelStatus::kInvalidInput;
     return res;
   }
+  return detail::solve_gauss_seidel_validated(p, opt, r, u);
+}
+
+namespace detail {
+
+GaussSeidelResult solve_gauss_seidel_validated(const FrictionContactProblem& p, const GaussSeidelOptions& opt,
+                                               Eigen::VectorXd& r, Eigen::VectorXd& u) {
+  GaussSeidelResult res;
   if (!p.body_form.empty()) {
     detail::BodyOperator op(p.body_form);
     return detail::run_gauss_seidel(p, opt, op, r, u);
@@ -673,4 +772,5 @@ GaussSeidelResult solve_gauss_seidel(const FrictionContactProblem& p, const Gaus
   return detail::run_gauss_seidel(p, opt, op, r, u);
 }
 
+}  // namespace detail
 }  // namespace crush

@@ -116,6 +116,72 @@ TEST(FrictionContact, GaussSeidelReachesToleranceOnMultibodyProblems) {
   }
 }
 
+// After the first sweep from r = 0 the local form takes the u kept by the updates as exact (no product to
+// confirm): it must be W r + q bit for bit, and the error the exact fc3d_error of the returned r, on sparse
+// multibody W, dense W (every block coupled), asymmetric W, sweeps that stop at one sweep converged or at
+// the cap, every order, with and without relaxation.
+TEST(FrictionContact, FirstSweepFromZeroKeepsTheExactVelocity) {
+  Rng rng(12);
+  int converged = 0, capped = 0;
+  for (int trial = 0; trial < 60; ++trial) {
+    FrictionContactProblem p = random_multibody(rng, 1 + trial % 5, 1 + trial % 9, rng.uniform(0.0, 1.0));
+    if (trial % 3 == 1) {   // dense: every pair of contacts coupled, and slightly asymmetric
+      Eigen::MatrixXd W = to_dense(p.W_blocks);
+      const Eigen::MatrixXd A = Eigen::MatrixXd::Random(W.rows(), W.cols());
+      W = (W + A * A.transpose() + 1e-3 * A).eval();
+      p.W_blocks = to_block_sparse(W);
+    }
+    GaussSeidelOptions opt;
+    opt.max_sweeps = 1;
+    // Stop at the cap, or converged at the first sweep (just below the error of r = 0).
+    opt.tolerance = trial % 2 == 0 ? 0.0 : 0.999 * fc3d_error(p, Eigen::VectorXd::Zero(3 * p.contacts));
+    opt.order = trial % 4 < 2 ? SweepOrder::kForward : SweepOrder::kSymmetric;
+    opt.relaxation = trial % 5 == 0 ? 1.3 : 1.0;
+    Eigen::VectorXd r, u;
+    const GaussSeidelResult res = solve_gauss_seidel(p, opt, r, u);
+    ASSERT_TRUE(res.status == GaussSeidelStatus::kConverged || res.status == GaussSeidelStatus::kMaxSweeps) << trial;
+    if (res.sweeps == 0) continue;   // r = 0 already met the tolerance
+    (res.status == GaussSeidelStatus::kConverged ? converged : capped)++;
+    Eigen::VectorXd u_check;
+    compute_velocity(p, r, u_check);
+    EXPECT_EQ(u, u_check) << trial;
+    EXPECT_EQ(res.error, fc3d_error(p, r)) << trial;
+    EXPECT_EQ(res.full_error_checks, 1) << trial;   // the start's, no confirmation product
+  }
+  EXPECT_GT(converged, 10);
+  EXPECT_GT(capped, 10);
+}
+
+// With a block row out of column order the first sweep's u is not in the product's order: the solve
+// confirms on the product, and the answer is the same as with the rows sorted.
+TEST(FrictionContact, UnsortedRowsAreConfirmedByTheProduct) {
+  Rng rng(13);
+  FrictionContactProblem p = random_multibody(rng, 2, 4, 0.5);
+  Eigen::MatrixXd W = to_dense(p.W_blocks);
+  const Eigen::MatrixXd A = Eigen::MatrixXd::Random(W.rows(), W.cols());
+  p.W_blocks = to_block_sparse((W + A * A.transpose()).eval());
+  FrictionContactProblem unsorted = p;
+  BlockSparseMatrix3& B = unsorted.W_blocks;
+  const std::size_t a = static_cast<std::size_t>(B.row_start[1]), b = a + 1;
+  ASSERT_LT(b, static_cast<std::size_t>(B.row_start[2]));
+  std::swap(B.col[a], B.col[b]);
+  std::swap(B.blocks[a], B.blocks[b]);
+  ASSERT_EQ(to_dense(B), to_dense(p.W_blocks));
+  GaussSeidelOptions opt;
+  opt.max_sweeps = 1;
+  opt.tolerance = 0.0;
+  Eigen::VectorXd r1, u1, r2, u2;
+  const GaussSeidelResult x = solve_gauss_seidel(p, opt, r1, u1);
+  const GaussSeidelResult y = solve_gauss_seidel(unsorted, opt, r2, u2);
+  EXPECT_EQ(x.full_error_checks, 1);
+  EXPECT_EQ(y.full_error_checks, 2);
+  Eigen::VectorXd u_check;
+  compute_velocity(unsorted, r2, u_check);
+  EXPECT_EQ(u2, u_check);
+  EXPECT_EQ(y.error, fc3d_error(unsorted, r2));
+  EXPECT_NEAR(x.error, y.error, 1e-14);
+}
+
 TEST(FrictionContact, WarmStartFromSolutionConvergesImmediately) {
   Rng rng(21);
   FrictionContactProblem p = random_multibody(rng, 5, 15, 0.4);
@@ -205,6 +271,77 @@ TEST(FrictionContact, InvalidInputIsNamed) {
   EXPECT_EQ(res.status, GaussSeidelStatus::kInvalidInput);
   EXPECT_EQ(res.bad_block, 1);
   EXPECT_STREQ(to_string(GaussSeidelStatus::kMaxSweeps), "max_sweeps");
+}
+
+// validate() checks the blocks in bulk and falls back to the per-block loop on a failure: the first
+// offending block still decides between a bad column (kBadSize) and a non-finite entry (kNonFinite).
+TEST(FrictionContact, ValidateNamesTheFirstOffendingBlock) {
+  Rng rng(62);
+  const FrictionContactProblem p = random_multibody(rng, 3, 6, 0.3);
+  ASSERT_EQ(validate(p), ProblemStatus::kOk);
+  const int n = p.W_blocks.nonzero_blocks();
+  ASSERT_GE(n, 4);
+  const double inf = std::numeric_limits<double>::infinity();
+  for (int k = 0; k < n; ++k) {
+    for (int entry : {0, 4, 8}) {
+      FrictionContactProblem bad = p;
+      bad.W_blocks.blocks[static_cast<std::size_t>(k)](entry) = entry == 4 ? -inf : std::nan("");
+      EXPECT_EQ(validate(bad), ProblemStatus::kNonFinite) << k;
+      // A bad column after the non-finite block: still kNonFinite; before it: kBadSize.
+      if (k + 1 < n) {
+        bad.W_blocks.col[static_cast<std::size_t>(n - 1)] = -1;
+        EXPECT_EQ(validate(bad), ProblemStatus::kNonFinite) << k;
+      }
+      if (k > 0) {
+        bad.W_blocks.col[static_cast<std::size_t>(n - 1)] = p.W_blocks.col[static_cast<std::size_t>(n - 1)];
+        bad.W_blocks.col[0] = p.contacts;
+        EXPECT_EQ(validate(bad), ProblemStatus::kBadSize) << k;
+      }
+    }
+  }
+  FrictionContactProblem bad = p;
+  bad.q(bad.q.size() - 1) = inf;
+  EXPECT_EQ(validate(bad), ProblemStatus::kNonFinite);
+  // The largest finite double is finite.
+  bad = p;
+  bad.W_blocks.blocks[1](3) = std::numeric_limits<double>::max();
+  bad.q(1) = -std::numeric_limits<double>::max();
+  EXPECT_EQ(validate(bad), ProblemStatus::kOk);
+}
+
+// A block row without its diagonal block, or with it twice: kInvalidInput naming the contact.
+TEST(FrictionContact, MissingOrDuplicatedDiagonalBlockIsNamed) {
+  FrictionContactProblem p;
+  p.contacts = 3;
+  Eigen::MatrixXd W = Eigen::MatrixXd::Identity(9, 9);
+  W.block<3, 3>(0, 3) = W.block<3, 3>(3, 0) = 0.1 * Mat3::Identity();
+  p.W_blocks = to_block_sparse(W);
+  p.q = -Eigen::VectorXd::Ones(9);
+  p.mu = {0.3, 0.3, 0.3};
+  GaussSeidelOptions opt;
+  Eigen::VectorXd r, u;
+  ASSERT_EQ(solve_gauss_seidel(p, opt, r, u).status, GaussSeidelStatus::kConverged);
+  // Drop the diagonal block of row 2 (its only block): row 2 becomes empty.
+  FrictionContactProblem missing = p;
+  BlockSparseMatrix3& B = missing.W_blocks;
+  ASSERT_EQ(B.col.back(), 2);
+  B.col.pop_back();
+  B.blocks.pop_back();
+  B.row_start.back() -= 1;
+  ASSERT_EQ(validate(missing), ProblemStatus::kOk);
+  GaussSeidelResult res = solve_gauss_seidel(missing, opt, r, u);
+  EXPECT_EQ(res.status, GaussSeidelStatus::kInvalidInput);
+  EXPECT_EQ(res.bad_block, 2);
+  // Row 1 holds its diagonal block twice.
+  FrictionContactProblem twice = p;
+  BlockSparseMatrix3& T = twice.W_blocks;
+  const int k = T.row_start[1];
+  ASSERT_EQ(T.col[static_cast<std::size_t>(k)], 0);
+  T.col[static_cast<std::size_t>(k)] = 1;
+  ASSERT_EQ(validate(twice), ProblemStatus::kOk);
+  res = solve_gauss_seidel(twice, opt, r, u);
+  EXPECT_EQ(res.status, GaussSeidelStatus::kInvalidInput);
+  EXPECT_EQ(res.bad_block, 1);
 }
 
 TEST(FrictionContact, DeterministicBits) {
