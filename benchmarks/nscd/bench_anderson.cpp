@@ -18,6 +18,7 @@
 
 #include "reference/fclib_io.h"
 #include "solver/dynamics/friction_solver.h"
+#include "benchmarks/nscd/nscd_bench_util.h"
 
 namespace crush {
 namespace {
@@ -42,14 +43,7 @@ void BM_AndersonExported(benchmark::State& state, const std::string& path, BodyI
   opt.anderson_memory = static_cast<int>(state.range(1));
   opt.max_newton_iterations = 3000;
   Eigen::VectorXd r, u;
-  FrictionSolverResult res;
-  for (auto _ : state) {
-    res = solve_friction_contact(f.problem, opt, r, u);
-    benchmark::DoNotOptimize(r.data());
-  }
-  state.counters["error"] = res.error;
-  state.counters["newton"] = res.newton_iterations;
-  state.counters["converged"] = res.status == FrictionSolveStatus::kConverged ? 1 : 0;
+  const FrictionSolverResult res = bench::solve_each_iteration(state, f.problem, opt, r, u);
   state.counters["anderson_steps"] = res.anderson_steps;
   state.counters["anderson_rejections"] = res.anderson_rejections;
   state.counters["contacts"] = f.problem.contacts;

@@ -34,6 +34,7 @@
 #include "reference/siconos_fc3d.h"
 #include "solver/dynamics/friction_contact.h"
 #include "solver/dynamics/friction_solver.h"
+#include "benchmarks/nscd/nscd_bench_util.h"
 
 namespace crush {
 namespace {
@@ -54,20 +55,10 @@ bool present(const std::string& path) {
   return f.good();
 }
 
-// Each problem is read once (the .dat reader runs Siconos in a child process) and kept for the run.
-const ProblemFile& problem(const std::string& path) {
-  static std::map<std::string, std::unique_ptr<ProblemFile>> cache;
-  auto& slot = cache[path];
-  if (!slot) slot = std::make_unique<ProblemFile>(read_problem_file(path, default_siconos_dat_limits()));
-  return *slot;
-}
-
 void BM_Crush(benchmark::State& state, const std::string& path, FrictionMethod method) {
-  const ProblemFile& f = problem(path);
-  if (!f.ok) {
-    state.SkipWithError(("cannot read " + path + ": " + f.status).c_str());
-    return;
-  }
+  const ProblemFile* file = bench::problem_or_skip(state, path);
+  if (!file) return;
+  const ProblemFile& f = *file;
   FrictionSolverOptions opt;
   opt.method = method;
   opt.tolerance = kTolerance;
@@ -88,11 +79,9 @@ void BM_Crush(benchmark::State& state, const std::string& path, FrictionMethod m
 }
 
 void BM_SiconosNsgs(benchmark::State& state, const std::string& path, SiconosStorage storage, bool full_error) {
-  const ProblemFile& f = problem(path);
-  if (!f.ok) {
-    state.SkipWithError(("cannot read " + path + ": " + f.status).c_str());
-    return;
-  }
+  const ProblemFile* file = bench::problem_or_skip(state, path);
+  if (!file) return;
+  const ProblemFile& f = *file;
   SiconosOptions opt;
   opt.solver = SiconosSolver::kNsgs;
   opt.storage = storage;

@@ -22,6 +22,7 @@
 
 #include "reference/fclib_io.h"
 #include "solver/dynamics/friction_solver.h"
+#include "benchmarks/nscd/nscd_bench_util.h"
 
 namespace crush {
 namespace {
@@ -54,15 +55,7 @@ void BM_FragmentedMassFloor(benchmark::State& state, FrictionMethod method) {
   opt.body_inner = BodyInnerSolver::kHybrid;
   opt.anderson_memory = 0;   // as the kept table (benchmarks/results/vm/fragmented_step/) was measured
   Eigen::VectorXd r, u;
-  FrictionSolverResult res;
-  for (auto _ : state) {
-    res = solve_friction_contact(p, opt, r, u);
-    benchmark::DoNotOptimize(r.data());
-  }
-  state.counters["error"] = res.error;
-  state.counters["sweeps"] = res.sweeps;
-  state.counters["newton"] = res.newton_iterations;
-  state.counters["converged"] = res.status == FrictionSolveStatus::kConverged ? 1 : 0;
+  bench::solve_each_iteration(state, p, opt, r, u);
   state.counters["bodies_scaled"] = scaled;
 }
 
@@ -92,18 +85,11 @@ void BM_FragmentedCompliance(benchmark::State& state) {
   opt.tolerance = 1e-8;
   opt.max_sweeps = 5000;
   Eigen::VectorXd r, u;
-  FrictionSolverResult res;
-  for (auto _ : state) {
-    res = solve_friction_contact(p, opt, r, u);
-    benchmark::DoNotOptimize(r.data());
-  }
+  bench::solve_each_iteration(state, p, opt, r, u);
   Eigen::VectorXd u0;
   const double e0 = fc3d_error(p0, r, &u0);
   double min_un = 0.0;
   for (int c = 0; c < m; ++c) min_un = std::min(min_un, u0(3 * c));
-  state.counters["error"] = res.error;
-  state.counters["sweeps"] = res.sweeps;
-  state.counters["converged"] = res.status == FrictionSolveStatus::kConverged ? 1 : 0;
   state.counters["error_original"] = e0;
   state.counters["min_un_original"] = min_un;
   state.counters["beta"] = beta;

@@ -20,6 +20,7 @@
 
 #include "reference/fclib_io.h"
 #include "solver/dynamics/friction_solver.h"
+#include "benchmarks/nscd/nscd_bench_util.h"
 
 namespace crush {
 namespace {
@@ -48,14 +49,7 @@ void BM_FrictionCap(benchmark::State& state, const std::string& path, BodyInnerS
   opt.body_inner = inner;
   opt.anderson_memory = 0;   // as the kept table (benchmarks/results/vm/friction_cap/) was measured
   Eigen::VectorXd r, u;
-  FrictionSolverResult res;
-  for (auto _ : state) {
-    res = solve_friction_contact(p, opt, r, u);
-    benchmark::DoNotOptimize(r.data());
-  }
-  state.counters["error"] = res.error;
-  state.counters["newton"] = res.newton_iterations;
-  state.counters["converged"] = res.status == FrictionSolveStatus::kConverged ? 1 : 0;
+  bench::solve_each_iteration(state, p, opt, r, u);
   state.counters["mu_max"] = mu_max;
   state.counters["contacts"] = p.contacts;
 }

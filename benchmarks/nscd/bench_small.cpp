@@ -22,6 +22,7 @@
 #include "reference/problem_file.h"
 #include "reference/siconos_dat.h"
 #include "solver/dynamics/friction_solver.h"
+#include "benchmarks/nscd/nscd_bench_util.h"
 
 namespace crush {
 namespace {
@@ -32,19 +33,10 @@ const char* const kFiles[] = {"Confeti-ex13-4contact-Fc3D-SBM", "FC3D_Example1",
                               "FrictionContact3D_RR_1c", "NESpheres_10_1", "Rover1039", "Rover1040", "Rover11035",
                               "Rover4144", "Rover4396", "Rover4493", "Rover9770"};
 
-const ProblemFile& problem(const std::string& path) {
-  static std::map<std::string, std::unique_ptr<ProblemFile>> cache;
-  auto& slot = cache[path];
-  if (!slot) slot = std::make_unique<ProblemFile>(read_problem_file(path, default_siconos_dat_limits()));
-  return *slot;
-}
-
 void BM_SmallSolve(benchmark::State& state, const std::string& path, FrictionMethod method) {
-  const ProblemFile& f = problem(path);
-  if (!f.ok) {
-    state.SkipWithError(("cannot read " + path + ": " + f.status).c_str());
-    return;
-  }
+  const ProblemFile* file = bench::problem_or_skip(state, path);
+  if (!file) return;
+  const ProblemFile& f = *file;
   FrictionSolverOptions opt;
   opt.method = method;
   opt.tolerance = kTolerance;
