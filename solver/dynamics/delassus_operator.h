@@ -48,20 +48,8 @@ class LocalOperator {
 
   const BlockSparseMatrix3& rows() const { return B_; }
 
-  // prox Newton's pivot reuse on the Newton systems built on this operator (prox_newton.cpp's LocalSystem,
-  // which the shared proximal loop constructs from the operator alone, so the setting and the counts travel
-  // with it): the tolerance of FrictionSolverOptions::refactor_tolerance, and how many factorisations reused
-  // the previous pivot order (klu_refactor, solve accepted) or tried and were factorised afresh.
-  struct PivotReuse {
-    double tolerance = -1.0;   // < 0: never reuse
-    int refactorisations = 0;
-    int rejections = 0;
-  };
-  PivotReuse& pivot_reuse() const { return pivot_reuse_; }
-
  private:
   const BlockSparseMatrix3& B_;
-  mutable PivotReuse pivot_reuse_;
   int m_ = 0;
   int bad_contact_ = -1;
   bool rows_in_column_order_ = true;
@@ -144,9 +132,6 @@ extern template GaussSeidelResult gauss_seidel<BodyOperator>(const FrictionConta
 // fc3d_error_given_velocity with |q| given (the same bits when q_norm = p.q.norm()).
 double fc3d_error_given_velocity(const FrictionContactProblem& p, double q_norm, const Eigen::VectorXd& r,
                                  const Eigen::VectorXd& u);
-
-// fc3d_error_given_velocity at r = 0 (so |r| = 0) with u = q (so |u| = |q|): the same bits.
-double fc3d_error_at_zero(const FrictionContactProblem& p, double q_norm, const Eigen::VectorXd& u);
 
 // solve_gauss_seidel without its validate() and option checks, for solve_friction_contact, which has made
 // them already (validate() cost as much as the local solves on the 1-4-contact problems).

@@ -274,15 +274,6 @@ double fc3d_error_given_velocity(const FrictionContactProblem& p, const Eigen::V
   return normalised_error(p, sum_of_terms(p, r, u), r, u);
 }
 
-double detail::fc3d_error_at_zero(const FrictionContactProblem& p, double q_norm, const Eigen::VectorXd& u) {
-  double sum = 0.0;
-  for (int c = 0; c < p.contacts; ++c)
-    sum += local_coulomb_error_squared(Vec3::Zero(), u.segment<3>(3 * c), p.mu[static_cast<std::size_t>(c)]);
-  double error = std::sqrt(sum);
-  if (q_norm > tol::kErrorNormFloor) error /= q_norm;
-  return error;
-}
-
 double detail::fc3d_error_given_velocity(const FrictionContactProblem& p, double q_norm, const Eigen::VectorXd& r,
                                          const Eigen::VectorXd& u) {
   return normalised_error(q_norm, sum_of_terms(p, r, u), r, u);
@@ -633,21 +624,18 @@ GaussSeidelResult gauss_seidel(const FrictionContactProblem& p, const GaussSeide
   GaussSeidelResult res;
   const int m = p.contacts;
   const double q_norm = p.q.norm();   // of every error evaluation (fc3d_error_given_velocity's own, once)
-  // Local form from r = 0 (every entry zero): u = q without the product, and the error's normalisation
-  // max(|q|, |r|, |u|) is |q| (the same bits: |r| = 0, u == q). Then, with the block rows in column order,
+  // Local form from r = 0 (every entry zero): u = q without the product. Then, with the block rows in column order,
   // u after the first sweep (forward in every order) is bit for bit W r + q as the product computes it:
   // each u_i was q_i plus W_ij r_j (r_j = delta_j, the change from 0, exact) added for the contacts j in
   // increasing order, the product's order, by the same 3x3 expression; the contacts the sweep left at zero
   // add +-0 there. So the sweep's error is the exact one, and the confirmation's product is not needed.
   bool exact_after_first_sweep = false;
   if constexpr (std::is_same_v<Op, LocalOperator>) {
-    const bool from_zero = op.begin_from(p.q, r, u);
-    exact_after_first_sweep = from_zero && op.rows_in_column_order();
-    res.error = from_zero ? fc3d_error_at_zero(p, q_norm, u) : fc3d_error_given_velocity(p, q_norm, r, u);
+    exact_after_first_sweep = op.begin_from(p.q, r, u) && op.rows_in_column_order();
   } else {
     op.begin(p.q, r, u);
-    res.error = fc3d_error_given_velocity(p, q_norm, r, u);
   }
+  res.error = fc3d_error_given_velocity(p, q_norm, r, u);
   ++res.full_error_checks;
   if (res.error <= opt.tolerance) {
     res.status = GaussSeidelStatus::kConverged;

@@ -130,7 +130,9 @@ void add_contact_blocks(const Link& l, const std::array<int, 4>& o, const Mat3& 
 // ------------------------------------------------------------------ body form: a 6n x 6n system
 class BodySystem {
  public:
-  explicit BodySystem(const detail::BodyOperator& op) : op_(op) {
+  // The options and result are those of the solve (LocalSystem's pivot reuse uses them; unused here).
+  BodySystem(const detail::BodyOperator& op, const FrictionSolverOptions& /*opt*/, FrictionSolverResult& /*res*/)
+      : op_(op) {
     build_body_pattern(op, pattern_, offsets_, mass_offset_);
     c_inv_.resize(static_cast<std::size_t>(op.contacts()));
     b_.resize(static_cast<std::size_t>(op.contacts()));
@@ -202,7 +204,9 @@ class BodySystem {
 // iteration counts were unchanged (errors at the end within 1e-5 relative).
 class LocalSystem {
  public:
-  explicit LocalSystem(const detail::LocalOperator& op) : op_(op) {
+  // Pivot reuse at opt.refactor_tolerance, counted in res (refactorisations, refactor_rejections).
+  LocalSystem(const detail::LocalOperator& op, const FrictionSolverOptions& opt, FrictionSolverResult& res)
+      : op_(op), tolerance_(opt.refactor_tolerance), res_(res) {
     const BlockSparseMatrix3& B = op.rows();
     const int m = B.block_rows;
     std::vector<std::vector<int>> rows(static_cast<std::size_t>(m));
@@ -245,9 +249,9 @@ class LocalSystem {
       if (!symbolic_) return false;
     }
     refactored_ = false;
-    if (numeric_ && op_.pivot_reuse().tolerance >= 0.0) {
+    if (numeric_ && tolerance_ >= 0.0) {
       refactored_ = klu_refactor(A.outerIndexPtr(), A.innerIndexPtr(), A.valuePtr(), symbolic_, numeric_, &common_);
-      if (!refactored_) ++op_.pivot_reuse().rejections;
+      if (!refactored_) ++res_.refactor_rejections;
     }
     return refactored_ || fresh_factorisation();
   }
@@ -255,10 +259,10 @@ class LocalSystem {
   bool solve(const Eigen::VectorXd& F, Eigen::VectorXd& dr, Eigen::VectorXd& du) {
     bool ok = solve_with_factors(F, dr);
     if (refactored_ && !(ok && accurate(F, dr))) {
-      ++op_.pivot_reuse().rejections;
+      ++res_.refactor_rejections;
       ok = fresh_factorisation() && solve_with_factors(F, dr);
     } else if (refactored_) {
-      ++op_.pivot_reuse().refactorisations;
+      ++res_.refactorisations;
     }
     if (!ok) return false;
     op_.product(dr, du);
@@ -285,10 +289,12 @@ class LocalSystem {
     for (int j = 0; j < A.outerSize(); ++j)
       for (SparseMat::InnerIterator it(A, j); it; ++it) row_sum_(it.row()) += std::fabs(it.value());
     const double scale = row_sum_.maxCoeff() * dr.lpNorm<Eigen::Infinity>() + F.lpNorm<Eigen::Infinity>();
-    return residual_.lpNorm<Eigen::Infinity>() <= op_.pivot_reuse().tolerance * scale;
+    return residual_.lpNorm<Eigen::Infinity>() <= tolerance_ * scale;
   }
 
   const detail::LocalOperator& op_;
+  const double tolerance_;         // FrictionSolverOptions::refactor_tolerance (< 0: never reuse)
+  FrictionSolverResult& res_;
   BlockPattern pattern_;
   std::vector<int> offsets_;
   klu_common common_{};
@@ -427,7 +433,7 @@ PhaseEnd alart_curnier_phase(Solve<Op>& S, int stall_budget) {
     w[static_cast<std::size_t>(c)] = S.op.diagonal(c)(0, 0);
     rho[static_cast<std::size_t>(c)] = 1.0 / w[static_cast<std::size_t>(c)];
   }
-  System sys(S.op);
+  System sys(S.op, S.opt, S.res);
   std::vector<AlartCurnierValue> ac(static_cast<std::size_t>(m));
   Eigen::VectorXd rk, F, Ft, dr, du, rt, ut;
   double a = pt::kAlphaStart;
@@ -794,10 +800,7 @@ FrictionSolverResult solve_prox_newton(const FrictionContactProblem& p, const Fr
   }
   Solve<detail::LocalOperator> S(p, opt, op, r, u, res);
   if (!warm_up(S)) return res;
-  op.pivot_reuse().tolerance = opt.refactor_tolerance;
   const PhaseEnd e = alart_curnier_phase<detail::LocalOperator, LocalSystem>(S, -1);
-  res.refactorisations = op.pivot_reuse().refactorisations;
-  res.refactor_rejections = op.pivot_reuse().rejections;
   return S.finish(status_of(e, res));
 }
 
