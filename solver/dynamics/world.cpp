@@ -495,20 +495,25 @@ std::vector<double> normal_velocities(const FrictionContactProblem& full, const 
 
 }  // namespace
 
-void World::solve_contacts(StepStats& stats) {
+FrictionSolverOptions friction_solver_options(const WorldParams& params) {
   FrictionSolverOptions o;
-  o.method = params_.solver_method;
-  o.tolerance = params_.gs_tolerance;
-  o.max_sweeps = params_.gs_max_iterations;
-  o.relaxation = params_.gs_relaxation;
-  o.order = params_.gs_order;
-  o.threads = std::max(1, params_.threads);   // used by SweepOrder::kColoured only (same bits for any count)
+  o.method = params.solver_method;
+  o.tolerance = params.gs_tolerance;
+  o.max_sweeps = params.gs_max_iterations;
+  o.relaxation = params.gs_relaxation;
+  o.order = params.gs_order;
+  o.threads = std::max(1, params.threads);   // used by SweepOrder::kColoured only (same bits for any count)
   o.warm_start = true;   // r holds the remembered impulses (zero without warm start)
-  o.warmup_tolerance = params_.newton_warmup_tolerance;
-  o.warmup_sweeps = params_.newton_warmup_sweeps;
-  o.max_newton_iterations = params_.newton_max_iterations;
-  o.body_inner = params_.newton_inner;
-  o.anderson_memory = params_.newton_anderson_memory;
+  o.warmup_tolerance = params.newton_warmup_tolerance;
+  o.warmup_sweeps = params.newton_warmup_sweeps;
+  o.max_newton_iterations = params.newton_max_iterations;
+  o.body_inner = params.newton_inner;
+  o.anderson_memory = params.newton_anderson_memory;
+  return o;
+}
+
+void World::solve_contacts(StepStats& stats) {
+  const FrictionSolverOptions o = friction_solver_options(params_);
   const int m = static_cast<int>(contacts_.size());
   stats.contacts = m;
   Eigen::VectorXd r0;
@@ -541,6 +546,7 @@ void World::solve_contacts(StepStats& stats) {
     extract_rows(full_, rows, problem_);
     r.resize(3 * static_cast<Eigen::Index>(rows.size()));
     for (std::size_t k = 0; k < rows.size(); ++k) r.segment<3>(3 * static_cast<Eigen::Index>(k)) = r_all.segment<3>(3 * rows[k]);
+    if (solve_observer_ && !rows.empty()) solve_observer_(problem_, r, o);
     const FrictionSolverResult sub = rows.empty() ? FrictionSolverResult{} : solve_friction_contact(problem_, o, r, u);
     if (!rows.empty()) {
       res = sub;

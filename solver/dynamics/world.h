@@ -30,6 +30,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <map>
 #include <memory>
 #include <vector>
@@ -163,6 +164,10 @@ struct Contact {
   Vec3 normal() const { return frame.col(0); }
 };
 
+// The options World::solve_contacts solves with, from its parameters (method, tolerance, caps, warm-up, inner
+// solver, Anderson memory; warm start on: r holds the remembered impulses).
+FrictionSolverOptions friction_solver_options(const WorldParams& params);
+
 class World {
  public:
   explicit World(const WorldParams& params = {}, const WallParams& walls = {});
@@ -242,6 +247,13 @@ class World {
   WarmStartState warm_start_state() const;
   void restore_warm_start(const WarmStartState& w);
 
+  // Called before each solve of solve_contacts (one per round) with the problem, the warm start r and the
+  // options it is then solved with: for paired comparisons of solver settings on a run's own sequence of
+  // problems (crushbench solve-replay). It cannot change the step (it gets const references).
+  using SolveObserver =
+      std::function<void(const FrictionContactProblem&, const Eigen::VectorXd&, const FrictionSolverOptions&)>;
+  void set_solve_observer(SolveObserver observer) { solve_observer_ = std::move(observer); }
+
  private:
   // The stages of step(), in order.
   struct StepStart {
@@ -289,6 +301,7 @@ class World {
   std::vector<Mat3> inv_inertia_world_;
   FrictionContactProblem full_;      // every contact point of the step
   FrictionContactProblem problem_;   // the points that entered the solve (solve_contacts)
+  SolveObserver solve_observer_;
 };
 
 }  // namespace crush

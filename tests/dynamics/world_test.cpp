@@ -241,5 +241,59 @@ TEST(WorldSolve, EveryPointObeysSignoriniAfterTheStep) {
   }
 }
 
+// The solve observer (crushbench solve-replay) sees each solve's problem, warm start and options before the
+// world solves it: solving that copy gives the world's own result to the bit (same Newton iterations, same
+// error), and a run with an observer takes the same steps as one without (positions equal to the bit).
+TEST(WorldSolve, SolveObserverSeesWhatTheWorldSolves) {
+  Scene s;
+  s.grain.vertices = 12;
+  s.grain.size_m = 0.01;
+  s.grain.count = 30;
+  s.grain.placement = Placement::kRandom;
+  s.container.cylinder_radius_m = 0.035;
+  s.deposition.enabled = false;
+  s.time.dt = 5e-4;
+  s.solver.friction = 0.4;
+  s.solver.method = FrictionMethod::kProxNewton;
+  s.solver.gs_tolerance = 1e-8;
+  auto observed = test::build_or_fail(s);
+  auto plain = test::build_or_fail(s);
+  ASSERT_TRUE(observed && plain);
+  std::vector<FrictionSolverResult> seen;
+  int calls = 0;
+  observed->mutable_world().set_solve_observer(
+      [&](const FrictionContactProblem& p, const Eigen::VectorXd& r0, const FrictionSolverOptions& o) {
+        ++calls;
+        EXPECT_EQ(o.method, FrictionMethod::kProxNewton);
+        EXPECT_TRUE(o.warm_start);
+        EXPECT_EQ(r0.size(), 3 * p.contacts);
+        Eigen::VectorXd r = r0, u;
+        seen.push_back(solve_friction_contact(p, o, r, u));
+      });
+  int compared = 0, with_newton = 0;
+  for (int step = 0; step < 250; ++step) {
+    seen.clear();
+    const StepStats st = observed->step().stats;
+    plain->step();
+    if (st.solve_rounds != 1 || seen.size() != 1) continue;   // several rounds: stats sum them
+    ++compared;
+    with_newton += st.newton_iterations > 0 ? 1 : 0;
+    EXPECT_EQ(seen[0].newton_iterations, st.newton_iterations) << "step " << step;
+    EXPECT_EQ(seen[0].sweeps, st.iterations) << "step " << step;
+    EXPECT_EQ(seen[0].error, st.residual) << "step " << step;
+    EXPECT_EQ(seen[0].status, st.solver_status) << "step " << step;
+  }
+  EXPECT_GT(calls, 50);
+  EXPECT_GT(compared, 50);
+  EXPECT_GT(with_newton, 5);   // the comparison covers Newton solves, not only warm-ups that converged
+  const auto& a = observed->world().bodies();
+  const auto& b = plain->world().bodies();
+  ASSERT_EQ(a.size(), b.size());
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    EXPECT_EQ(a[i].pose.translation, b[i].pose.translation) << "body " << i;
+    EXPECT_EQ(a[i].velocity, b[i].velocity) << "body " << i;
+  }
+}
+
 }  // namespace
 }  // namespace crush
