@@ -8,6 +8,17 @@
 // anderson_steps (extrapolations taken), anderson_rejections.
 //
 // Run: build/bench_nscd --benchmark_filter=BM_AndersonExported --benchmark_format=json   (about 2 minutes)
+//
+// The hybrid inner solve's return to Alart-Curnier when the augmented Lagrangian stagnates
+// (FrictionSolverOptions::hybrid_cycle, prox_newton.h), on the same files and two steps of seed 4's CI bed
+// loaded with prox Newton (one before and one after the first fracture, both left at the 200-Newton cap by
+// that run), from r = 0, at most 3000 Newton iterations:
+//
+//   BM_HybridCycle/<file>/tol_exp:<e>/cycle:<0|1>
+//
+// Counters: error, newton, converged, phase_switches.
+//
+// Run: build/bench_nscd --benchmark_filter=BM_HybridCycle --benchmark_format=json   (about a minute)
 #include <cmath>
 #include <fstream>
 #include <map>
@@ -49,6 +60,23 @@ void BM_AndersonExported(benchmark::State& state, const std::string& path, BodyI
   state.counters["contacts"] = f.problem.contacts;
 }
 
+void BM_HybridCycle(benchmark::State& state, const std::string& path) {
+  const FclibFile& f = exported(path);
+  if (f.status != FclibStatus::kOk || f.problem.body_form.empty()) {
+    state.SkipWithError(("cannot read " + path + " in body form").c_str());
+    return;
+  }
+  FrictionSolverOptions opt;
+  opt.method = FrictionMethod::kProxNewton;
+  opt.tolerance = std::pow(10.0, -static_cast<double>(state.range(0)));
+  opt.hybrid_cycle = state.range(1) != 0;
+  opt.max_newton_iterations = 3000;
+  Eigen::VectorXd r, u;
+  const FrictionSolverResult res = bench::solve_each_iteration(state, f.problem, opt, r, u);
+  state.counters["phase_switches"] = res.phase_switches;
+  state.counters["contacts"] = f.problem.contacts;
+}
+
 const int registered = [] {
   const std::string dir = std::string(CRUSHBENCH_SOURCE_DIR) + "/data/fclib/";
   const std::vector<std::string> files = {"packed_bed_ci_step6250.hdf5", "packed_bed_ci_step6432.hdf5",
@@ -63,6 +91,15 @@ const int registered = [] {
       for (int e : {6, 8})
         for (int k : {0, 5}) b->Args({e, k});
     }
+  }
+  for (const std::string& f : {"packed_bed_ci_step6432.hdf5", "packed_bed_ci_step6733.hdf5",
+                               "packed_bed_100_deposited_step4617.hdf5", "packed_bed_ci_prox_seed4_step4340.hdf5",
+                               "packed_bed_ci_prox_seed4_step4736.hdf5"}) {
+    if (!std::ifstream(dir + f).good()) continue;
+    auto* b = benchmark::RegisterBenchmark(("BM_HybridCycle/" + f).c_str(), BM_HybridCycle, dir + f);
+    b->ArgNames({"tol_exp", "cycle"})->Iterations(1)->Unit(benchmark::kMillisecond);
+    for (int e : {6, 8})
+      for (int c : {0, 1}) b->Args({e, c});
   }
   return 0;
 }();

@@ -64,6 +64,10 @@ struct FrictionSolverOptions {
   // 5 by measurement (README, "The contact solve": never more than 2% more Newton iterations on our exported
   // steps, up to 6x fewer; a third fewer capped steps in the CI bed to its first fracture at 1e-6).
   int anderson_memory = 5;
+  // kProxNewton, body form, hybrid inner solver: after the augmented Lagrangian stagnates, Alart-Curnier steps
+  // again, and so on (prox_newton.h). false: one switch, then the augmented Lagrangian to the cap (the
+  // behaviour before; for comparisons).
+  bool hybrid_cycle = true;
   // When set, kProxNewton appends one entry per proximal step (for benchmarks and tests).
   struct TraceEntry {
     int prox_step;
@@ -98,6 +102,7 @@ struct FrictionSolverResult {
   int factorisation_failures = 0;
   int anderson_steps = 0;          // Anderson extrapolations taken (they lowered the error)
   int anderson_rejections = 0;     // extrapolations not taken (the plain step was kept, the history reset)
+  int phase_switches = 0;          // hybrid: returns from the augmented Lagrangian to Alart-Curnier
   // prox Newton, local form: factorisations that reused the previous pivot order (klu_refactor; counted in
   // factorisations), and those that tried it and were factorised afresh (refactorisation failed, or its
   // solve missed refactor_tolerance).

@@ -565,8 +565,10 @@ class PrimalSystem {
   bool analyzed_ = false;
 };
 
+// `stagnation_steps` >= 0: the phase also ends (kStalled) after that many proximal steps without a new best
+// error below kStagnationGain times the best at the phase's last improvement (< 0: only at the cap).
 template <class Op>
-PhaseEnd augmented_lagrangian_phase(Solve<Op>& S) {
+PhaseEnd augmented_lagrangian_phase(Solve<Op>& S, int stagnation_steps) {
   namespace pt = prox_newton_tol;
   const FrictionContactProblem& p = S.p;
   FrictionSolverResult& res = S.res;
@@ -642,8 +644,18 @@ PhaseEnd augmented_lagrangian_phase(Solve<Op>& S) {
     x.head(n3) = lambda;
     for (int c = 0; c < m; ++c) x(n3 + c) = s[static_cast<std::size_t>(c)];
   };
+  double mark = S.best_error;
+  int since_mark = 0;
   while (S.budget_left()) {
     ++res.prox_iterations;
+    if (stagnation_steps >= 0) {
+      if (S.best_error < prox_newton_tol::kStagnationGain * mark) {
+        mark = S.best_error;
+        since_mark = 0;
+      } else if (++since_mark > stagnation_steps) {
+        return PhaseEnd::kStalled;
+      }
+    }
     if (anderson.memory() > 0) pack(x_k);
     for (int c = 0; c < m; ++c) rho[static_cast<std::size_t>(c)] = 1.0 / (a * w[static_cast<std::size_t>(c)]);
     velocities(dv, y, true);
@@ -778,16 +790,26 @@ FrictionSolverResult solve_prox_newton(const FrictionContactProblem& p, const Fr
       const PhaseEnd e = alart_curnier_phase<detail::BodyOperator, BodySystem>(S, -1);
       return S.finish(status_of(e, res));
     }
-    if (opt.body_inner == BodyInnerSolver::kPrimalAugmentedLagrangian) return S.finish(status_of(augmented_lagrangian_phase(S), res));
+    if (opt.body_inner == BodyInnerSolver::kPrimalAugmentedLagrangian) return S.finish(status_of(augmented_lagrangian_phase(S, -1), res));
     // Alart-Curnier steps while they work (quadratic convergence where the active set is stable); after
-    // kHybridStalls stalls, the augmented Lagrangian from the best iterate (robust on dense packings).
-    const PhaseEnd first = alart_curnier_phase<detail::BodyOperator, BodySystem>(S, prox_newton_tol::kHybridStalls);
-    if (first == PhaseEnd::kConverged || first == PhaseEnd::kFailed || first == PhaseEnd::kBudget)
-      return S.finish(status_of(first, res));
-    r = S.best_r;
-    if (!S.evaluate()) return S.finish(FrictionSolveStatus::kNumericalFailure);
-    const PhaseEnd second = augmented_lagrangian_phase(S);
-    return S.finish(status_of(second, res));
+    // kHybridStalls stalls, the augmented Lagrangian from the best iterate (robust on dense packings). With
+    // options.hybrid_cycle, when that stagnates (kStagnationSteps), Alart-Curnier again from where it
+    // stopped, and so on until the cap, each phase allowed twice as many stalls or stagnant steps as its last
+    // (restarting from the best iterate with the same allowances would repeat the same iterates).
+    int stalls = prox_newton_tol::kHybridStalls, stagnation = prox_newton_tol::kStagnationSteps;
+    for (;;) {
+      const PhaseEnd first = alart_curnier_phase<detail::BodyOperator, BodySystem>(S, stalls);
+      if (first != PhaseEnd::kStalled) return S.finish(status_of(first, res));
+      if (res.phase_switches == 0 || !opt.hybrid_cycle) {
+        r = S.best_r;
+        if (!S.evaluate()) return S.finish(FrictionSolveStatus::kNumericalFailure);
+      }
+      const PhaseEnd second = augmented_lagrangian_phase(S, opt.hybrid_cycle ? stagnation : -1);
+      if (second != PhaseEnd::kStalled) return S.finish(status_of(second, res));
+      ++res.phase_switches;
+      stalls = std::min(2 * stalls, 1 << 20);
+      stagnation = std::min(2 * stagnation, 1 << 20);
+    }
   }
   BlockSparseMatrix3 converted;
   const BlockSparseMatrix3& B = p.W_blocks.empty() ? (converted = to_block_sparse(p.W_dense)) : p.W_blocks;

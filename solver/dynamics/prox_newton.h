@@ -71,6 +71,15 @@ inline constexpr int kPrimalMaxInner = 10;
 // many stalls (measured on the first 400 loading steps of the CI bed at 1e-6: 41.6 Newton steps per step;
 // on a dense 50-grain bed state, 1256 points, where Alart-Curnier alone does not converge, 313).
 inline constexpr int kHybridStalls = 4;
+// Hybrid, cycling (options.hybrid_cycle): the augmented Lagrangian gives way to Alart-Curnier again after
+// kStagnationSteps proximal steps without lowering the best error below kStagnationGain times its value at the
+// last improvement; each later phase is allowed twice the stalls or stagnant steps of the one before.
+// Measured (README, "The contact solve"; bench_nscd BM_HybridCycle): two capped steps of a prox-loaded CI bed
+// that the one-switch hybrid leaves at 1.5e-5 and 3.1e-4 after 3000 Newton iterations converge to 1e-6 in 278
+// and 871, CI-bed step 6432 takes 267 instead of 489; the deposited 100-grain bed at 1e-8 is worse (capped at
+// 4.7e-8 instead of converging in 2493).
+inline constexpr int kStagnationSteps = 20;
+inline constexpr double kStagnationGain = 0.5;
 inline constexpr double kErrorGrowth = 10.0;
 // Armijo: accept t when |F(r + t dr)|^2 <= (1 - 2 kArmijo t) |F(r)|^2; t halves at most kMaxHalvings times.
 inline constexpr double kArmijo = 1e-4;

@@ -30,7 +30,7 @@ std::string exported(const std::string& name) { return std::string(CRUSHBENCH_SO
 
 TEST(ExportedFclib, EveryFileReadsWithItsBodyForm) {
   const auto files = exported_files();
-  ASSERT_GE(files.size(), 7u);
+  ASSERT_GE(files.size(), 9u);
   for (const std::string& path : files) {
     SCOPED_TRACE(path);
     const FclibFile f = read_fclib(path);
@@ -106,6 +106,33 @@ TEST(ExportedFclib, BothSolversReachTheTolerance) {
     EXPECT_EQ(theirs.status, SiconosStatus::kConverged) << to_string(theirs.status);
     EXPECT_LE(fc3d_error(f.problem, rs), 1.01e-8);
   }
+}
+
+// Step 4340 of seed 4's CI bed loaded with prox Newton at 1e-6 (a step before the first fracture that the
+// run left at its 200-Newton cap): the hybrid that switches once to the augmented Lagrangian still sits at
+// ~1e-5 after 3000 Newton iterations, because the augmented Lagrangian's outer iteration wanders there
+// (measured); cycling back to Alart-Curnier when it stagnates converges to 1e-6 in about 300 (measured 278).
+// Each gets 1500.
+TEST(ExportedFclib, CyclingHybridSolvesAStepTheOneSwitchHybridCapsOn) {
+  const FclibFile f = read_fclib(exported("packed_bed_ci_prox_seed4_step4340.hdf5"));
+  ASSERT_EQ(f.status, FclibStatus::kOk);
+  ASSERT_FALSE(f.problem.body_form.empty());
+  FrictionSolverOptions o;
+  o.method = FrictionMethod::kProxNewton;
+  o.tolerance = 1e-6;
+  o.max_newton_iterations = 1500;
+  Eigen::VectorXd r, u;
+  o.hybrid_cycle = false;
+  const FrictionSolverResult once = solve_friction_contact(f.problem, o, r, u);
+  EXPECT_EQ(once.status, FrictionSolveStatus::kMaxNewtonIterations) << to_string(once.status);
+  EXPECT_GT(once.error, 1e-6);
+  EXPECT_EQ(once.phase_switches, 0);
+  o.hybrid_cycle = true;
+  const FrictionSolverResult cycled = solve_friction_contact(f.problem, o, r, u);
+  EXPECT_EQ(cycled.status, FrictionSolveStatus::kConverged) << to_string(cycled.status);
+  EXPECT_LE(fc3d_error(f.problem, r), 1e-6);
+  EXPECT_GT(cycled.phase_switches, 0);
+  EXPECT_LT(cycled.newton_iterations, 1000);
 }
 
 }  // namespace
