@@ -50,8 +50,9 @@ struct FrictionSolverOptions {
   // kProxNewton: the Gauss-Seidel warm-up stops at this error or after this many sweeps, whichever first.
   double warmup_tolerance = 1e-4;
   int warmup_sweeps = 50;
-  // kProxNewton: cap on Newton iterations (linear solves) over all proximal steps.
-  int max_newton_iterations = 200;
+  // kProxNewton: cap on Newton iterations (linear solves) over all proximal steps (the scene's default,
+  // solver.newton_max_iterations, scene.h says why).
+  int max_newton_iterations = 1000;
   // kProxNewton on a local-form problem: a Newton system after the first may be factorised in the previous
   // one's pivot order (KLU's klu_refactor: no pivot search, 1.65x faster per solve on Capsules-i103-990),
   // kept when its solve's normwise backward error |A dr + F| / (|A| |dr| + |F|) (inf-norms) is at most

@@ -159,10 +159,13 @@ struct SolverSpec {
   SweepOrder gs_order = SweepOrder::kSymmetric;
   // prox_newton: the Gauss-Seidel warm-up (to this error, at most this many sweeps), the cap on Newton
   // iterations per step, the inner solver of its proximal steps, and the memory of the Anderson
-  // acceleration of its augmented Lagrangian steps (0: off; 5 by measurement, friction_solver.h).
+  // acceleration of its augmented Lagrangian steps (0: off; 5 by measurement, friction_solver.h). The cap of
+  // 1000 by measurement (crushbench solve-replay, README "The contact solve"): on the CI bed's loading to its
+  // first fracture, 6 seeds, it leaves 6 of 3058 solves unconverged at 1e-6 (200: 269; 3000: 3) for 16% more
+  // CPU than 200.
   double newton_warmup_tolerance = 1e-4;
   int newton_warmup_sweeps = 50;
-  int newton_max_iterations = 200;
+  int newton_max_iterations = 1000;
   BodyInnerSolver newton_inner = BodyInnerSolver::kHybrid;
   int newton_anderson_memory = 5;
   double contact_margin = 0.05;  // fraction of d
