@@ -41,18 +41,30 @@ const FclibFile& exported(const std::string& path) {
   return it->second;
 }
 
-void BM_AndersonExported(benchmark::State& state, const std::string& path, BodyInnerSolver inner) {
+// The file's problem in body form, or nullptr after marking the benchmark skipped.
+const FclibFile* body_form_or_skip(benchmark::State& state, const std::string& path) {
   const FclibFile& f = exported(path);
-  if (f.status != FclibStatus::kOk || f.problem.body_form.empty()) {
-    state.SkipWithError(("cannot read " + path + " in body form").c_str());
-    return;
-  }
+  if (f.status == FclibStatus::kOk && !f.problem.body_form.empty()) return &f;
+  state.SkipWithError(("cannot read " + path + " in body form").c_str());
+  return nullptr;
+}
+
+// prox Newton to 10^-range(0), at most 3000 Newton iterations.
+FrictionSolverOptions prox_options(const benchmark::State& state) {
   FrictionSolverOptions opt;
   opt.method = FrictionMethod::kProxNewton;
-  opt.body_inner = inner;
   opt.tolerance = std::pow(10.0, -static_cast<double>(state.range(0)));
-  opt.anderson_memory = static_cast<int>(state.range(1));
   opt.max_newton_iterations = 3000;
+  return opt;
+}
+
+void BM_AndersonExported(benchmark::State& state, const std::string& path, BodyInnerSolver inner) {
+  const FclibFile* fp = body_form_or_skip(state, path);
+  if (!fp) return;
+  const FclibFile& f = *fp;
+  FrictionSolverOptions opt = prox_options(state);
+  opt.body_inner = inner;
+  opt.anderson_memory = static_cast<int>(state.range(1));
   Eigen::VectorXd r, u;
   const FrictionSolverResult res = bench::solve_each_iteration(state, f.problem, opt, r, u);
   state.counters["anderson_steps"] = res.anderson_steps;
@@ -61,16 +73,11 @@ void BM_AndersonExported(benchmark::State& state, const std::string& path, BodyI
 }
 
 void BM_HybridCycle(benchmark::State& state, const std::string& path) {
-  const FclibFile& f = exported(path);
-  if (f.status != FclibStatus::kOk || f.problem.body_form.empty()) {
-    state.SkipWithError(("cannot read " + path + " in body form").c_str());
-    return;
-  }
-  FrictionSolverOptions opt;
-  opt.method = FrictionMethod::kProxNewton;
-  opt.tolerance = std::pow(10.0, -static_cast<double>(state.range(0)));
+  const FclibFile* fp = body_form_or_skip(state, path);
+  if (!fp) return;
+  const FclibFile& f = *fp;
+  FrictionSolverOptions opt = prox_options(state);
   opt.hybrid_cycle = state.range(1) != 0;
-  opt.max_newton_iterations = 3000;
   Eigen::VectorXd r, u;
   const FrictionSolverResult res = bench::solve_each_iteration(state, f.problem, opt, r, u);
   state.counters["phase_switches"] = res.phase_switches;

@@ -183,6 +183,20 @@ double normal_velocity(const World& w, const Contact& c) {
   return c.normal().dot(v) + c.bias;
 }
 
+// 30 random 12-vertex grains of 1 cm falling into a 3.5 cm cylinder, no pour phase, mu = 0.4, dt 5e-4.
+Scene falling_grains() {
+  Scene s;
+  s.grain.vertices = 12;
+  s.grain.size_m = 0.01;
+  s.grain.count = 30;
+  s.grain.placement = Placement::kRandom;
+  s.container.cylinder_radius_m = 0.035;
+  s.deposition.enabled = false;
+  s.time.dt = 5e-4;
+  s.solver.friction = 0.4;
+  return s;
+}
+
 // 30 random grains poured into a cylinder: after every step, each contact point within the margin obeys
 // Signorini on the end-of-step velocities, including the points that did not enter the solve (no impulse,
 // u_N >= 0, to rounding: 1e-12 of the step's largest |u|), and the solved problem meets the tolerance (1e-8 on
@@ -192,15 +206,7 @@ TEST(WorldSolve, EveryPointObeysSignoriniAfterTheStep) {
   for (double margin : {0.0, 1.0}) {
   for (FrictionMethod method : friction_methods()) {
     SCOPED_TRACE(std::string(to_string(method)) + " margin " + std::to_string(margin));
-    Scene s;
-    s.grain.vertices = 12;
-    s.grain.size_m = 0.01;
-    s.grain.count = 30;
-    s.grain.placement = Placement::kRandom;
-    s.container.cylinder_radius_m = 0.035;
-    s.deposition.enabled = false;
-    s.time.dt = 5e-4;
-    s.solver.friction = 0.4;
+    Scene s = falling_grains();
     s.solver.gs_tolerance = 1e-8;
     s.solver.gs_max_iterations = 200000;
     auto sim = test::build_or_fail(s);
@@ -245,15 +251,7 @@ TEST(WorldSolve, EveryPointObeysSignoriniAfterTheStep) {
 // world solves it: solving that copy gives the world's own result to the bit (same Newton iterations, same
 // error), and a run with an observer takes the same steps as one without (positions equal to the bit).
 TEST(WorldSolve, SolveObserverSeesWhatTheWorldSolves) {
-  Scene s;
-  s.grain.vertices = 12;
-  s.grain.size_m = 0.01;
-  s.grain.count = 30;
-  s.grain.placement = Placement::kRandom;
-  s.container.cylinder_radius_m = 0.035;
-  s.deposition.enabled = false;
-  s.time.dt = 5e-4;
-  s.solver.friction = 0.4;
+  Scene s = falling_grains();
   s.solver.method = FrictionMethod::kProxNewton;
   s.solver.gs_tolerance = 1e-8;
   auto observed = test::build_or_fail(s);
