@@ -3,13 +3,13 @@
 // The scene runs as `crushbench run` would (its own solve settings decide the trajectory); before each solve
 // of a loading step (World::set_solve_observer) every setting solves the same problem from the same warm start,
 // on copies. So the settings meet the same problems in the same order, and their counts differ only by what
-// the settings do: a comparison of separate runs is not paired, because a solve that stops at a different
-// answer changes every later step (measured: the capped share of one seed's loading steps moved from 7% to
-// 30% between two settings whose paired counts differ by 20%).
+// the settings do. Separate runs are not paired: a solve that stops at a different answer changes every later
+// step (measured in a scratch build: a setting that cut the capped share of three seeds' loading from 15.3% to
+// 8.6% in separate runs left more solves unconverged, 170 against 159 of 532, on one seed's problems paired).
 //
-// Writes OUT/solve_replay.json (the scene, the settings, per setting and phase the solves, unconverged
-// solves by status, Newton iterations, sweeps, CPU seconds, largest error) and OUT/solves.csv (one row per
-// solve and setting), both atomically at the end; prints a table.
+// Writes OUT/solve_replay.json (the scene; the first fracture's step and plate force; per setting and phase
+// the solves, unconverged solves by status, Newton iterations, sweeps, CPU seconds, largest error) and
+// OUT/solves.csv (one row per solve and setting), both atomically at the end; prints a table.
 #include <time.h>
 
 #include <algorithm>
@@ -183,6 +183,9 @@ int run_replay(const ReplayCliOptions& o) {
   j["steps"] = sim.world().step_count();
   j["loading_steps"] = sim.loading_steps();
   j["first_break_step"] = sim.first_break() ? nlohmann::json(sim.first_break()->step) : nlohmann::json(nullptr);
+  // The grains' force on the top plate in the step of the first fracture (N).
+  j["first_break_top_force_N"] =
+      sim.first_break() ? nlohmann::json(sim.first_break()->top_force_N) : nlohmann::json(nullptr);
   j["solves_per_setting"] = solves;
   for (std::size_t k = 0; k < settings.size(); ++k) {
     nlohmann::json s;

@@ -43,6 +43,7 @@ TEST(CmdSolveReplay, PairsTheSettingsOnTheRunsOwnSolves) {
   const long solves = j["solves_per_setting"].get<long>();
   EXPECT_GT(solves, 100);
   ASSERT_FALSE(j["first_break_step"].is_null());   // both phases are covered
+  EXPECT_GT(j["first_break_top_force_N"].get<double>(), 0.0);
   for (const char* phase : {"before_first_break", "after_first_break"}) {
     SCOPED_TRACE(phase);
     EXPECT_GT(s["scene"][phase]["solves"].get<long>(), 0);
