@@ -209,11 +209,14 @@ ChildOutcome run_in_child(const std::function<std::string()>& work, const ChildL
   for (;;) {
     int timeout_ms = 100;
     if (has_deadline) {
-      const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now());
-      if (left.count() <= 0) {
+      // Rounded up: a truncated remainder (under 1 ms left) would end the wait before the deadline, and the
+      // reported wall time would fall short of the limit (measured: 0.49995 s for a 0.5 s limit).
+      const auto now = std::chrono::steady_clock::now();
+      if (now >= deadline) {
         timed_out = true;
         break;
       }
+      const auto left = std::chrono::ceil<std::chrono::milliseconds>(deadline - now);
       timeout_ms = static_cast<int>(std::min<long long>(left.count(), 100));
     }
     struct pollfd pfd[2];
