@@ -149,13 +149,14 @@ int run_replay(const ReplayCliOptions& o) {
   int solve_in_step = 0;
   long solves = 0;
   sim.mutable_world().set_solve_observer(
-      [&](const crush::FrictionContactProblem& p, const Eigen::VectorXd& r0, const crush::FrictionSolverOptions& own) {
+      // The settings' options come from the same scene mapping as the world's (threads included), so the
+      // world's own options (the third argument) are not needed: 'scene' reproduces them.
+      [&](const crush::FrictionContactProblem& p, const Eigen::VectorXd& r0, const crush::FrictionSolverOptions&) {
         if (!loading) return;
         const bool broken = sim.first_break().has_value();
         const std::int64_t step = sim.world().step_count() + 1;   // the step being taken
         for (std::size_t k = 0; k < settings.size(); ++k) {
-          crush::FrictionSolverOptions opt = settings[k].options;
-          opt.threads = own.threads;
+          const crush::FrictionSolverOptions& opt = settings[k].options;
           Eigen::VectorXd r = r0, u;
           const double t0 = thread_cpu_seconds();
           const crush::FrictionSolverResult res = crush::solve_friction_contact(p, opt, r, u);

@@ -800,7 +800,7 @@ FrictionSolverResult solve_prox_newton(const FrictionContactProblem& p, const Fr
     for (;;) {
       const PhaseEnd first = alart_curnier_phase<detail::BodyOperator, BodySystem>(S, stalls);
       if (first != PhaseEnd::kStalled) return S.finish(status_of(first, res));
-      if (res.phase_switches == 0 || !opt.hybrid_cycle) {
+      if (res.phase_switches == 0) {   // the first switch (the only one without hybrid_cycle)
         r = S.best_r;
         if (!S.evaluate()) return S.finish(FrictionSolveStatus::kNumericalFailure);
       }
