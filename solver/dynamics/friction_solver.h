@@ -36,6 +36,13 @@ bool friction_method_from_string(const std::string& name, FrictionMethod& out);
 // stalls and then the second.
 enum class BodyInnerSolver : std::uint8_t { kHybrid = 0, kAlartCurnier, kPrimalAugmentedLagrangian };
 
+// How kProxNewton factorises a body-form problem's Alart-Curnier system (6n x 6n over the bodies, prox_newton.h):
+// SuiteSparse's KLU (left-looking, scalar: fast where the factors stay sparse, as in a packed bed), Eigen's
+// supernodal SparseLU (dense kernels: fast where fill makes the factors dense, as in a grain crushed into
+// hundreds of fragments that tile it), or the one that the AMD fill estimate of the system's pattern
+// predicts to be faster (prox_newton_tol::kSupernodalFlopsPerRow).
+enum class BodyFactorisation : std::uint8_t { kAuto = 0, kKlu, kSupernodal };
+
 struct FrictionSolverOptions {
   FrictionMethod method = FrictionMethod::kGaussSeidel;
   double tolerance = 1e-8;      // on fc3d_error
@@ -60,6 +67,8 @@ struct FrictionSolverOptions {
   double refactor_tolerance = 1e-10;
   // kProxNewton on a body-form problem: the inner solve of each proximal step (prox_newton.h).
   BodyInnerSolver body_inner = BodyInnerSolver::kHybrid;
+  // kProxNewton on a body-form problem: the sparse LU of its Alart-Curnier systems (above).
+  BodyFactorisation body_factorisation = BodyFactorisation::kAuto;
   // kProxNewton, augmented Lagrangian steps (body form): Anderson acceleration of the outer iteration on
   // the multipliers and De Saxce's term, over the last `anderson_memory` steps (anderson.h); 0: off.
   // 5 by measurement (README, "The contact solve": never more than 2% more Newton iterations on our exported
@@ -109,6 +118,8 @@ struct FrictionSolverResult {
   // solve missed refactor_tolerance).
   int refactorisations = 0;
   int refactor_rejections = 0;
+  // prox Newton, body form: factorisations by the supernodal LU (counted in factorisations; the others: KLU).
+  int supernodal_factorisations = 0;
   long long local_not_converged = 0;  // local solves that hit their cap (their last iterate was used)
   int bad_block = -1;              // first contact whose diagonal block was rejected
 };

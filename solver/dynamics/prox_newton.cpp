@@ -10,6 +10,10 @@
 #include <Eigen/SparseCholesky>
 #include <Eigen/SparseCore>
 #include <Eigen/KLUSupport>
+#include <Eigen/OrderingMethods>
+#include <Eigen/SparseLU>
+
+#include <amd.h>
 
 #include "solver/dynamics/alart_curnier.h"
 #include "solver/dynamics/anderson.h"
@@ -127,12 +131,27 @@ void add_contact_blocks(const Link& l, const std::array<int, 4>& o, const Mat3& 
   }
 }
 
+// The flops of an LU of a matrix with the (symmetric) pattern of A in AMD's order, without pivoting, per row:
+// AMD's own count (divisions and twice the multiply-subtract pairs). -1 when AMD fails.
+double amd_lu_flops_per_row(const SparseMat& A) {
+  const int n = static_cast<int>(A.rows());
+  if (n == 0) return 0.0;
+  std::vector<int> perm(static_cast<std::size_t>(n));
+  double control[AMD_CONTROL], info[AMD_INFO];
+  amd_defaults(control);
+  if (amd_order(n, A.outerIndexPtr(), A.innerIndexPtr(), perm.data(), control, info) < AMD_OK) return -1.0;
+  return (info[AMD_NDIV] + 2.0 * info[AMD_NMULTSUBS_LU]) / n;
+}
+
 // ------------------------------------------------------------------ body form: a 6n x 6n system
+// Factorised by KLU or by Eigen's supernodal SparseLU (COLAMD order, partial pivoting; single-threaded: its
+// dense kernels are Eigen's own, not the parallel GEMM), chosen once per system by
+// options.body_factorisation (kAuto: by the AMD flop count, prox_newton_tol::kSupernodalFlopsPerRow).
 class BodySystem {
  public:
-  // The options and result are those of the solve (LocalSystem's pivot reuse uses them; unused here).
-  BodySystem(const detail::BodyOperator& op, const FrictionSolverOptions& /*opt*/, FrictionSolverResult& /*res*/)
-      : op_(op) {
+  // The options and result are those of the solve.
+  BodySystem(const detail::BodyOperator& op, const FrictionSolverOptions& opt, FrictionSolverResult& res)
+      : op_(op), choice_(opt.body_factorisation), res_(res) {
     build_body_pattern(op, pattern_, offsets_, mass_offset_);
     c_inv_.resize(static_cast<std::size_t>(op.contacts()));
     b_.resize(static_cast<std::size_t>(op.contacts()));
@@ -151,8 +170,17 @@ class BodySystem {
       add_contact_blocks(op_.link(c), offsets_[static_cast<std::size_t>(c)], g, pattern_);
     }
     if (!analyzed_) {
-      lu_.analyzePattern(pattern_.matrix());
+      supernodal_ = choice_ == BodyFactorisation::kSupernodal ||
+                    (choice_ == BodyFactorisation::kAuto &&
+                     amd_lu_flops_per_row(pattern_.matrix()) > prox_newton_tol::kSupernodalFlopsPerRow);
+      if (supernodal_) slu_.analyzePattern(pattern_.matrix());
+      else lu_.analyzePattern(pattern_.matrix());
       analyzed_ = true;
+    }
+    if (supernodal_) {
+      ++res_.supernodal_factorisations;
+      slu_.factorize(pattern_.matrix());
+      return slu_.info() == Eigen::Success;
     }
     lu_.factorize(pattern_.matrix());
     return lu_.info() == Eigen::Success;
@@ -167,8 +195,15 @@ class BodySystem {
       rhs.segment<6>(6 * l.b0).noalias() -= l.J0.transpose() * y;
       if (l.b1 >= 0) rhs.segment<6>(6 * l.b1).noalias() -= l.J1.transpose() * y;
     }
-    const Eigen::VectorXd dv = lu_.solve(rhs);
-    if (lu_.info() != Eigen::Success || !dv.allFinite()) return false;
+    Eigen::VectorXd dv;
+    if (supernodal_) {
+      dv = slu_.solve(rhs);
+      if (slu_.info() != Eigen::Success) return false;
+    } else {
+      dv = lu_.solve(rhs);
+      if (lu_.info() != Eigen::Success) return false;
+    }
+    if (!dv.allFinite()) return false;
     dr.resize(3 * static_cast<Eigen::Index>(m));
     du.resize(3 * static_cast<Eigen::Index>(m));
     for (int c = 0; c < m; ++c) {
@@ -187,8 +222,12 @@ class BodySystem {
   std::vector<std::array<int, 4>> offsets_;
   std::vector<int> mass_offset_;
   std::vector<Mat3> c_inv_, b_;
+  const BodyFactorisation choice_;
+  FrictionSolverResult& res_;
   SparseLUSolver lu_;
+  Eigen::SparseLU<SparseMat, Eigen::COLAMDOrdering<int>> slu_;
   bool analyzed_ = false;
+  bool supernodal_ = false;
 };
 
 // ------------------------------------------------------------------ local form: a 3m x 3m system

@@ -272,6 +272,53 @@ TEST(FrictionSolver, CapsAndBadInputAreNamed) {
   EXPECT_EQ(solve_friction_contact(p, o, r, u).status, FrictionSolveStatus::kInvalidInput);
 }
 
+// The body form's Alart-Curnier systems are factorised by KLU or by the supernodal SparseLU
+// (options.body_factorisation). Both converge tightly; kAuto takes KLU where the factors stay sparse (a few
+// bodies: the same bits as kKlu) and the supernodal LU where they fill in (every pair of 30 bodies in contact:
+// a dense 180 x 180 system, AMD's count ~2e4 flops per row against the threshold of 1e4).
+TEST(FrictionSolver, ProxNewtonBodyFormFactorisesByKluOrSupernodalLu) {
+  Rng rng(23);
+  auto solve = [](const FrictionContactProblem& p, BodyFactorisation f, Eigen::VectorXd& r) {
+    FrictionSolverOptions o;
+    o.method = FrictionMethod::kProxNewton;
+    o.body_inner = BodyInnerSolver::kAlartCurnier;   // every factorisation is then one of these systems
+    o.body_factorisation = f;
+    o.tolerance = 1e-10;
+    o.max_newton_iterations = 2000;
+    Eigen::VectorXd u;
+    return solve_friction_contact(p, o, r, u);
+  };
+  for (int trial = 0; trial < 6; ++trial) {
+    const FrictionContactProblem p = random_body_form(rng, 4 + trial, 12 + 4 * trial, rng.uniform(0.1, 1.0));
+    Eigen::VectorXd r_klu, r_slu, r_auto;
+    const FrictionSolverResult klu = solve(p, BodyFactorisation::kKlu, r_klu);
+    const FrictionSolverResult slu = solve(p, BodyFactorisation::kSupernodal, r_slu);
+    const FrictionSolverResult automatic = solve(p, BodyFactorisation::kAuto, r_auto);
+    for (const FrictionSolverResult* res : {&klu, &slu}) {
+      ASSERT_EQ(res->status, FrictionSolveStatus::kConverged) << "trial " << trial << " error " << res->error;
+      EXPECT_LE(res->error, 1e-10);
+    }
+    EXPECT_DOUBLE_EQ(fc3d_error(p, r_slu), slu.error);
+    expect_in_cone(p, r_slu);
+    EXPECT_EQ(klu.supernodal_factorisations, 0);
+    EXPECT_GT(slu.factorisations, 0);
+    EXPECT_EQ(slu.supernodal_factorisations, slu.factorisations);
+    EXPECT_EQ(automatic.supernodal_factorisations, 0) << trial;
+    EXPECT_EQ(automatic.newton_iterations, klu.newton_iterations) << trial;
+    EXPECT_EQ(r_auto, r_klu) << trial;
+  }
+  // 30 bodies, 2000 contacts between random pairs: all but a few of the 435 pairs are coupled.
+  const FrictionContactProblem dense = random_body_form(rng, 30, 2000, 0.3);
+  Eigen::VectorXd r_slu, r_auto;
+  const FrictionSolverResult slu = solve(dense, BodyFactorisation::kSupernodal, r_slu);
+  const FrictionSolverResult automatic = solve(dense, BodyFactorisation::kAuto, r_auto);
+  ASSERT_EQ(slu.status, FrictionSolveStatus::kConverged) << slu.error;
+  EXPECT_GT(automatic.supernodal_factorisations, 0);
+  EXPECT_EQ(automatic.supernodal_factorisations, automatic.factorisations);
+  EXPECT_EQ(automatic.newton_iterations, slu.newton_iterations);
+  EXPECT_EQ(r_auto, r_slu);
+}
+
 TEST(FrictionSolver, SameProblemSameBits) {
   Rng a(19), b(19);
   const FrictionContactProblem pa = random_body_form(a, 6, 30, 0.6);
