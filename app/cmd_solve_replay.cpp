@@ -9,10 +9,16 @@
 //
 // Writes OUT/solve_replay.json (the scene; the first fracture's step and plate force; per setting and phase
 // the solves, unconverged solves by status, Newton iterations, sweeps, CPU seconds, largest error) and
-// OUT/solves.csv (one row per solve and setting), both atomically at the end; prints a table.
+// OUT/solves.csv (one row per solve and setting), both atomically: at the end ("complete": true), and on the
+// way, after any step that ends --flush-s seconds (wall) after the last write, and when SIGINT or SIGTERM stops
+// the replay between two steps (exit 130 / 143), with "complete": false and "stop" "running" or "interrupted".
+// So a replay that is stopped or killed keeps what it had counted up to its last write. Prints a table.
 #include <time.h>
 
 #include <algorithm>
+#include <cmath>
+#include <csignal>
+#include <chrono>
 #include <cstdint>
 #include <filesystem>
 #include <iomanip>
@@ -30,6 +36,7 @@
 #include "app/io/atomic_file.h"
 #include "app/io/run_checks.h"
 #include "app/io/scene_file.h"
+#include "app/io/signal_guard.h"
 #include "solver/dynamics/friction_solver.h"
 #include "solver/scene/scene_mapping.h"
 #include "solver/scene/simulation.h"
@@ -83,6 +90,7 @@ struct ReplayCliOptions {
   std::string scene_path, out_dir;
   std::vector<std::string> overrides, settings;
   std::int64_t seed = -1;
+  double flush_s = 60.0;
 };
 
 // "LABEL:key=value,key=value" -> a setting; the keys are checked by the scene file's own parser (a wrong key
@@ -120,6 +128,8 @@ int run_replay(const ReplayCliOptions& o) {
   if (o.scene_path.empty()) throw UsageError("give a SCENE file");
   if (o.out_dir.empty()) throw UsageError("give --out DIR");
   if (o.settings.empty()) throw UsageError("give at least one --setting LABEL:key=value,...");
+  if (!(o.flush_s >= 0.0) || !std::isfinite(o.flush_s))
+    throw UsageError("--flush-s " + (std::ostringstream() << o.flush_s).str() + ": give a finite number of seconds >= 0");
   const std::uint64_t seed = static_cast<std::uint64_t>(o.seed);
   crush::Scene scene;
   try {
@@ -169,42 +179,62 @@ int run_replay(const ReplayCliOptions& o) {
         ++solve_in_step;
         ++solves;
       });
+  // Both files, atomically (the folder is made at the first write, after every input check).
+  auto write_outputs = [&](bool complete, const std::string& stop) {
+    nlohmann::json j;
+    j["complete"] = complete;
+    j["scene"] = crush::io::scene_to_json(scene);
+    j["stop"] = stop;
+    j["steps"] = sim.world().step_count();
+    j["loading_steps"] = sim.loading_steps();
+    j["first_break_step"] = sim.first_break() ? nlohmann::json(sim.first_break()->step) : nlohmann::json(nullptr);
+    // The grains' force on the top plate in the step of the first fracture (N).
+    j["first_break_top_force_N"] =
+        sim.first_break() ? nlohmann::json(sim.first_break()->top_force_N) : nlohmann::json(nullptr);
+    j["solves_per_setting"] = solves;
+    for (std::size_t k = 0; k < settings.size(); ++k) {
+      nlohmann::json s;
+      s["assignments"] = settings[k].assignments;
+      s["before_first_break"] = before[k].json();
+      s["after_first_break"] = after[k].json();
+      j["settings"][settings[k].label] = s;
+    }
+    std::error_code ec;
+    std::filesystem::create_directories(o.out_dir, ec);
+    for (const auto& [name, text] : {std::pair<std::string, std::string>{"solves.csv", rows.str()},
+                                     {"solve_replay.json", j.dump(2) + "\n"}}) {
+      const std::string path = o.out_dir + "/" + name;
+      if (crush::io::write_file_atomic(path, text) != crush::io::IoStatus::kOk) {
+        std::cerr << "crushbench solve-replay: error: cannot write " << path << "\n";
+        return false;
+      }
+    }
+    return true;
+  };
+
+  crush::io::SignalGuard guard;
+  using clock = std::chrono::steady_clock;
+  auto last_write = clock::now();
   while (!crush::is_stopped(sim.status())) {
+    if (const int sig = crush::io::pending_signal()) {
+      if (!write_outputs(false, "interrupted")) return crush::app::kExitFailure;
+      std::cerr << "crushbench solve-replay: interrupted by " << (sig == SIGTERM ? "SIGTERM" : "SIGINT")
+                << " at step " << sim.world().step_count() << "; " << o.out_dir
+                << " holds the counts up to it (\"complete\": false)\n";
+      return crush::io::exit_code_of_signal(sig);
+    }
     loading = sim.run_phase() == crush::Phase::kLoading;
     solve_in_step = 0;
     sim.step();
+    if (std::chrono::duration<double>(clock::now() - last_write).count() >= o.flush_s) {
+      if (!write_outputs(false, "running")) return crush::app::kExitFailure;
+      last_write = clock::now();
+    }
   }
   if (crush::is_failure(sim.status()))
     std::cerr << "crushbench solve-replay: note: the run stopped with " << crush::to_string(sim.status())
               << "; the counts cover the solves up to it\n";
-
-  nlohmann::json j;
-  j["scene"] = crush::io::scene_to_json(scene);
-  j["stop"] = crush::to_string(sim.status());
-  j["steps"] = sim.world().step_count();
-  j["loading_steps"] = sim.loading_steps();
-  j["first_break_step"] = sim.first_break() ? nlohmann::json(sim.first_break()->step) : nlohmann::json(nullptr);
-  // The grains' force on the top plate in the step of the first fracture (N).
-  j["first_break_top_force_N"] =
-      sim.first_break() ? nlohmann::json(sim.first_break()->top_force_N) : nlohmann::json(nullptr);
-  j["solves_per_setting"] = solves;
-  for (std::size_t k = 0; k < settings.size(); ++k) {
-    nlohmann::json s;
-    s["assignments"] = settings[k].assignments;
-    s["before_first_break"] = before[k].json();
-    s["after_first_break"] = after[k].json();
-    j["settings"][settings[k].label] = s;
-  }
-  std::error_code ec;
-  std::filesystem::create_directories(o.out_dir, ec);
-  for (const auto& [name, text] : {std::pair<std::string, std::string>{"solves.csv", rows.str()},
-                                   {"solve_replay.json", j.dump(2) + "\n"}}) {
-    const std::string path = o.out_dir + "/" + name;
-    if (crush::io::write_file_atomic(path, text) != crush::io::IoStatus::kOk) {
-      std::cerr << "crushbench solve-replay: error: cannot write " << path << "\n";
-      return crush::app::kExitFailure;
-    }
-  }
+  if (!write_outputs(true, crush::to_string(sim.status()))) return crush::app::kExitFailure;
   std::cout << "solves per setting: " << solves << " (first break at step "
             << (sim.first_break() ? std::to_string(sim.first_break()->step) : std::string("none")) << ")\n";
   std::cout << std::left << std::setw(24) << "setting" << std::right << std::setw(22) << "unconverged/solves"
@@ -238,6 +268,9 @@ const bool registered = crush::app::register_command(
            ->expected(1)
            ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
        sub.add_option("--seed", o->seed, "random seed (overrides the scene's seed)")->check(crush::app::seed_range());
+       sub.add_option("--flush-s", o->flush_s,
+                      "write the files (\"complete\": false) after a step that ends this long (wall seconds) after "
+                      "the last write; 0: after every step (default 60)");
        return [o]() { return run_replay(*o); };
      }});
 

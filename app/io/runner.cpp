@@ -20,6 +20,7 @@
 #include "app/io/progress.h"
 #include "app/io/run_checks.h"
 #include "app/io/scene_file.h"
+#include "app/io/signal_guard.h"
 #include "app/io/vtk_writer.h"
 #include "app/io/writers.h"
 #include "solver/scene/containment.h"
@@ -73,10 +74,6 @@ void clear_run_outputs(const std::string& dir) {
   clear(dir + "/fclib", fclib, true);
 }
 
-volatile std::sig_atomic_t g_signal = 0;
-
-extern "C" void on_signal(int sig) { g_signal = sig; }
-
 // Where the run is, for the watchdog below: building (nothing of this run on disk yet that a stop must
 // keep), stepping (the loop checks the flag between steps), or writing the last checkpoint and summary.
 enum class Stage : int { kPreparing = 0, kStepping = 1, kFinishing = 2 };
@@ -107,7 +104,7 @@ class SignalWatchdog {
     bool pending = false;
     while (!done_) {
       std::this_thread::sleep_for(std::chrono::milliseconds(50));
-      const int sig = g_signal;
+      const int sig = pending_signal();
       if (sig == 0) continue;
       const int stage = g_stage.load();
       if (stage == static_cast<int>(Stage::kFinishing)) continue;
@@ -129,36 +126,6 @@ class SignalWatchdog {
   }
   std::atomic<bool> done_{false};
   std::thread thread_;
-};
-
-// Installs SIGINT/SIGTERM handlers that only set a flag (the loop checks it between steps), and puts
-// the previous handlers back when the run ends. A signal during the input checks and the build ends the
-// process (SignalWatchdog below); one after the output folder is first touched stops the loop before its
-// first step.
-class SignalGuard {
- public:
-  SignalGuard() {
-    g_signal = 0;
-    struct sigaction sa;
-    std::memset(&sa, 0, sizeof sa);
-    sa.sa_handler = on_signal;
-    // SA_RESETHAND: a second Ctrl-C (while the checkpoint is being written) ends the process at once;
-    // the atomic writes keep the previous checkpoint and summary intact then.
-    sa.sa_flags = SA_RESTART | SA_RESETHAND;
-    sigemptyset(&sa.sa_mask);
-    sigaction(SIGINT, &sa, &old_int_);
-    sigaction(SIGTERM, &sa, &old_term_);
-  }
-  ~SignalGuard() {
-    sigaction(SIGINT, &old_int_, nullptr);
-    sigaction(SIGTERM, &old_term_, nullptr);
-  }
-  SignalGuard(const SignalGuard&) = delete;
-  SignalGuard& operator=(const SignalGuard&) = delete;
-
- private:
-  struct sigaction old_int_ {};
-  struct sigaction old_term_ {};
 };
 
 void check_io(IoStatus s, const std::string& what) {
@@ -439,6 +406,9 @@ void Run::stopped(const Simulation& sim, const SimulationStepInfo& /*last*/) {
 }
 
 int Run::execute() {
+  // SIGINT/SIGTERM only set a flag (signal_guard.h), which the loop checks between steps; a signal during
+  // the input checks and the build ends the process (SignalWatchdog); one after the output folder is first
+  // touched stops the loop before its first step.
   SignalGuard guard;
   g_stage = static_cast<int>(Stage::kPreparing);
   SignalWatchdog watchdog;
@@ -455,12 +425,12 @@ int Run::execute() {
 
   progress_ = std::make_unique<ProgressLine>(!opt_.quiet, ::isatty(STDERR_FILENO) == 1);
   g_stage = static_cast<int>(Stage::kStepping);
-  const bool done = loop_->run(*this, [] { return g_signal != 0; });
+  const bool done = loop_->run(*this, [] { return pending_signal() != 0; });
   g_stage = static_cast<int>(Stage::kFinishing);
   progress_->finish();
 
   if (!done) {  // interrupted
-    const int sig = g_signal;
+    const int sig = pending_signal();
     checkpoint();
     write_summary("interrupted", false);
     std::cerr << "crushbench run: interrupted by " << (sig == SIGTERM ? "SIGTERM" : "SIGINT") << " at step "
