@@ -86,8 +86,10 @@ inline constexpr double kErrorGrowth = 10.0;
 // count of its LU exceeds this per row (FrictionSolverOptions::body_factorisation = kAuto). Measured on the
 // first system of six body-form solves (factorisation alone, 1 thread, KLU / SparseLU ms; flops per row):
 // the 500-fragment tiled grain of bench_scene 340 / 129 (2.6e5), the deposited 1000-grain bed 87 / 64 (2.2e4),
-// a 50-grain tiled bed 2.6 / 1.1 (1.1e4), the fragmented CI-bed step 7300 27 / 49 (6.2e3), step 4736 of a
-// prox-loaded bed 4.1 / 4.1 (3.5e3), the deposited 100-grain bed 0.8 / 1.3 (1.8e3).
+// a 50-grain tiled bed 2.6 / 1.1 (1.1e4), the fragmented CI-bed step 7300 at mu = 0 27 / 49 (6.2e3), step
+// 4736 of a prox-loaded bed 4.1 / 4.1 (3.5e3), the deposited 100-grain bed 0.8 / 1.3 (1.8e3). In whole solves
+// the gain is smaller and mixed per problem (bench_scene Factorisation/*: 0.96x KLU's time on the 500-fragment
+// grain, 0.87x on the 50-grain tiled bed).
 inline constexpr double kSupernodalFlopsPerRow = 1e4;
 // Armijo: accept t when |F(r + t dr)|^2 <= (1 - 2 kArmijo t) |F(r)|^2; t halves at most kMaxHalvings times.
 inline constexpr double kArmijo = 1e-4;
