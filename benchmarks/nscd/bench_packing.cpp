@@ -26,6 +26,7 @@
 #include <string>
 #include <utility>
 
+#include "solver/dynamics/friction_solver.h"
 #include "solver/scene/simulation.h"
 
 namespace {
@@ -146,6 +147,63 @@ BENCHMARK(BM_DepositedPackingStepConvergedOnce)
     ->Arg(100)
     ->Arg(1000)
     ->Arg(10000)
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(1);
+
+// The body form's two sparse LUs (FrictionSolverOptions::body_factorisation) on a packing's converged
+// steps, paired: the problems of BM_DepositedPackingStepConverged's steps (prox Newton at 1e-6: the untimed
+// first step and the three timed ones, captured once per N by World::set_solve_observer with their warm
+// starts and options) are each solved again with the LU forced to KLU (range(1) = 1), to the supernodal
+// SparseLU (2), or left to kAuto (0; by AMD's flop count per row, FrictionSolverOptions::supernodal_flops_per_row).
+// CPU time per solve; counters: solves, newton (mean per solve), supernodal (mean supernodal factorisations
+// per solve), unconverged, contacts (mean points).
+void BM_DepositedPackingFactorisation(benchmark::State& state) {
+  struct Captured {
+    FrictionContactProblem problem;
+    Eigen::VectorXd r0;
+    FrictionSolverOptions options;
+  };
+  static std::map<int, std::vector<Captured>> cache;
+  const int n = static_cast<int>(state.range(0));
+  Packing& p = packing(n);
+  if (!p.ok) {
+    state.SkipWithError("packing build failed");
+    return;
+  }
+  auto it = cache.find(n);
+  if (it == cache.end()) {
+    std::vector<Captured> solves;
+    World w = *p.world;
+    w.mutable_params().solver_method = FrictionMethod::kProxNewton;
+    w.set_solve_observer([&solves](const FrictionContactProblem& prob, const Eigen::VectorXd& r0,
+                                   const FrictionSolverOptions& o) { solves.push_back({prob, r0, o}); });
+    for (int step = 0; step < 4; ++step) w.step();
+    it = cache.emplace(n, std::move(solves)).first;
+  }
+  const auto f = static_cast<BodyFactorisation>(state.range(1));
+  long newton = 0, supernodal = 0, unconverged = 0, contacts = 0;
+  for (auto _ : state) {
+    for (const Captured& k : it->second) {
+      FrictionSolverOptions o = k.options;
+      o.body_factorisation = f;
+      Eigen::VectorXd r = k.r0, u;
+      const FrictionSolverResult res = solve_friction_contact(k.problem, o, r, u);
+      newton += res.newton_iterations;
+      supernodal += res.supernodal_factorisations;
+      unconverged += res.status == FrictionSolveStatus::kConverged ? 0 : 1;
+      contacts += k.problem.contacts;
+    }
+  }
+  const double solves = static_cast<double>(state.iterations()) * static_cast<double>(it->second.size());
+  state.counters["solves"] = static_cast<double>(it->second.size());
+  state.counters["newton"] = static_cast<double>(newton) / solves;
+  state.counters["supernodal"] = static_cast<double>(supernodal) / solves;
+  state.counters["unconverged"] = static_cast<double>(unconverged);
+  state.counters["contacts"] = static_cast<double>(contacts) / solves;
+}
+BENCHMARK(BM_DepositedPackingFactorisation)
+    ->ArgsProduct({{100, 1000}, {1, 2, 0}})
+    ->ArgNames({"grains", "lu"})
     ->Unit(benchmark::kMillisecond)
     ->Iterations(1);
 

@@ -3,7 +3,7 @@
 // that case are taken with prox Newton to 1e-6, and World::set_solve_observer keeps every problem those steps
 // solve with its warm start and options. Each benchmark then solves all of them again, from the same warm
 // starts, with the factorisation forced to KLU, to the supernodal SparseLU, or left to kAuto (AMD's flop count
-// per row against prox_newton_tol::kSupernodalFlopsPerRow). The problems are the same for the three, so the
+// per row against FrictionSolverOptions::supernodal_flops_per_row). The problems are the same for the three, so the
 // ratio of their times is the factorisation's (and of the Newton paths it takes, which rounding can change).
 //
 // Counters: ms_per_solve (CPU), solves, newton (mean per solve), supernodal (mean supernodal factorisations

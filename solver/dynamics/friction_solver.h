@@ -39,8 +39,8 @@ enum class BodyInnerSolver : std::uint8_t { kHybrid = 0, kAlartCurnier, kPrimalA
 // How kProxNewton factorises a body-form problem's Alart-Curnier system (6n x 6n over the bodies, prox_newton.h):
 // SuiteSparse's KLU (left-looking, scalar: fast where the factors stay sparse, as in a packed bed), Eigen's
 // supernodal SparseLU (dense kernels: fast where fill makes the factors dense, as in a grain crushed into
-// hundreds of fragments that tile it), or the one that the AMD fill estimate of the system's pattern
-// predicts to be faster (prox_newton_tol::kSupernodalFlopsPerRow).
+// hundreds of fragments that tile it), or, kAuto, the supernodal LU only where AMD's flop count of the LU
+// (from the system's pattern) exceeds FrictionSolverOptions::supernodal_flops_per_row.
 enum class BodyFactorisation : std::uint8_t { kAuto = 0, kKlu, kSupernodal };
 
 struct FrictionSolverOptions {
@@ -67,8 +67,15 @@ struct FrictionSolverOptions {
   double refactor_tolerance = 1e-10;
   // kProxNewton on a body-form problem: the inner solve of each proximal step (prox_newton.h).
   BodyInnerSolver body_inner = BodyInnerSolver::kHybrid;
-  // kProxNewton on a body-form problem: the sparse LU of its Alart-Curnier systems (above).
+  // kProxNewton on a body-form problem: the sparse LU of its Alart-Curnier systems (above), and kAuto's
+  // threshold in flops per row. 2e5 by paired measurement (the same problems from the same warm starts, CPU
+  // per solve, supernodal / KLU; README, "The contact solve"): the 500-fragment tiled grain of bench_scene
+  // 0.67-0.72x on its two densest systems (2.3e5-2.6e5 flops per row), 1.1-1.3x on five of its six others
+  // (7e4-1.7e5), the deposited 1000-grain bed 1.6x (2.2e4), a 50-grain tiled bed 0.88x (1.1e4). The
+  // factorisation alone, on the first system of a solve, favours the supernodal LU far more (2.6x at 2.6e5,
+  // 1.4x at 2.2e4): the later systems of a solve factorise faster by KLU.
   BodyFactorisation body_factorisation = BodyFactorisation::kAuto;
+  double supernodal_flops_per_row = 2e5;
   // kProxNewton, augmented Lagrangian steps (body form): Anderson acceleration of the outer iteration on
   // the multipliers and De Saxce's term, over the last `anderson_memory` steps (anderson.h); 0: off.
   // 5 by measurement (README, "The contact solve": never more than 2% more Newton iterations on our exported

@@ -146,12 +146,12 @@ double amd_lu_flops_per_row(const SparseMat& A) {
 // ------------------------------------------------------------------ body form: a 6n x 6n system
 // Factorised by KLU or by Eigen's supernodal SparseLU (COLAMD order, partial pivoting; single-threaded: its
 // dense kernels are Eigen's own, not the parallel GEMM), chosen once per system by
-// options.body_factorisation (kAuto: by the AMD flop count, prox_newton_tol::kSupernodalFlopsPerRow).
+// options.body_factorisation (kAuto: by the AMD flop count, options.supernodal_flops_per_row).
 class BodySystem {
  public:
   // The options and result are those of the solve.
   BodySystem(const detail::BodyOperator& op, const FrictionSolverOptions& opt, FrictionSolverResult& res)
-      : op_(op), choice_(opt.body_factorisation), res_(res) {
+      : op_(op), choice_(opt.body_factorisation), supernodal_threshold_(opt.supernodal_flops_per_row), res_(res) {
     build_body_pattern(op, pattern_, offsets_, mass_offset_);
     c_inv_.resize(static_cast<std::size_t>(op.contacts()));
     b_.resize(static_cast<std::size_t>(op.contacts()));
@@ -172,7 +172,7 @@ class BodySystem {
     if (!analyzed_) {
       supernodal_ = choice_ == BodyFactorisation::kSupernodal ||
                     (choice_ == BodyFactorisation::kAuto &&
-                     amd_lu_flops_per_row(pattern_.matrix()) > prox_newton_tol::kSupernodalFlopsPerRow);
+                     amd_lu_flops_per_row(pattern_.matrix()) > supernodal_threshold_);
       if (supernodal_) slu_.analyzePattern(pattern_.matrix());
       else lu_.analyzePattern(pattern_.matrix());
       analyzed_ = true;
@@ -223,6 +223,7 @@ class BodySystem {
   std::vector<int> mass_offset_;
   std::vector<Mat3> c_inv_, b_;
   const BodyFactorisation choice_;
+  const double supernodal_threshold_;
   FrictionSolverResult& res_;
   SparseLUSolver lu_;
   Eigen::SparseLU<SparseMat, Eigen::COLAMDOrdering<int>> slu_;

@@ -20,7 +20,7 @@
 //     error decides. (Measured: Siconos PROX's rule alpha = 5 error made Capsules take 107 Newton steps,
 //     the 124-point step 250 of the CI bed 81; alpha from 1e-6 takes 35 and 39.)
 //  3. The linear solve, by form of W (both sparse direct: SuiteSparse's KLU through Eigen's KLUSupport, or
-//     for a body form with dense factors Eigen's supernodal SparseLU, kSupernodalFlopsPerRow):
+//     for a body form with dense factors Eigen's supernodal SparseLU, options.supernodal_flops_per_row):
 //     local form: the 3m x 3m matrix (A + B Lambda) + B W on W's block pattern;
 //     body form:  with C = A + B Lambda (invertible for alpha > 0) and G = C^-1 B, eliminate dr:
 //       (M + sum_c J_c^T G_c J_c) dv = -sum_c J_c^T C_c^-1 F_c,   dr_c = C_c^-1 (-F_c - B_c J_c dv),
@@ -82,15 +82,6 @@ inline constexpr int kHybridStalls = 4;
 inline constexpr int kStagnationSteps = 20;
 inline constexpr double kStagnationGain = 0.5;
 inline constexpr double kErrorGrowth = 10.0;
-// Body form: the Alart-Curnier system is factorised by the supernodal SparseLU instead of KLU when AMD's flop
-// count of its LU exceeds this per row (FrictionSolverOptions::body_factorisation = kAuto). Measured on the
-// first system of six body-form solves (factorisation alone, 1 thread, KLU / SparseLU ms; flops per row):
-// the 500-fragment tiled grain of bench_scene 340 / 129 (2.6e5), the deposited 1000-grain bed 87 / 64 (2.2e4),
-// a 50-grain tiled bed 2.6 / 1.1 (1.1e4), the fragmented CI-bed step 7300 at mu = 0 27 / 49 (6.2e3), step
-// 4736 of a prox-loaded bed 4.1 / 4.1 (3.5e3), the deposited 100-grain bed 0.8 / 1.3 (1.8e3). In whole solves
-// the gain is smaller and mixed per problem (bench_scene Factorisation/*: 0.96x KLU's time on the 500-fragment
-// grain, 0.87x on the 50-grain tiled bed).
-inline constexpr double kSupernodalFlopsPerRow = 1e4;
 // Armijo: accept t when |F(r + t dr)|^2 <= (1 - 2 kArmijo t) |F(r)|^2; t halves at most kMaxHalvings times.
 inline constexpr double kArmijo = 1e-4;
 inline constexpr int kMaxHalvings = 30;

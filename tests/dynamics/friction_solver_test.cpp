@@ -274,12 +274,15 @@ TEST(FrictionSolver, CapsAndBadInputAreNamed) {
 
 // The body form's Alart-Curnier systems are factorised by KLU or by the supernodal SparseLU
 // (options.body_factorisation). Both converge tightly; kAuto takes KLU where the factors stay sparse (a few
-// bodies: the same bits as kKlu) and the supernodal LU where they fill in (every pair of 30 bodies in contact:
-// a dense 180 x 180 system, AMD's count ~2e4 flops per row against the threshold of 1e4).
+// bodies: the same bits as kKlu) and the supernodal LU above its threshold: every pair of 30 bodies in
+// contact gives a dense 180 x 180 system, AMD's count ~2e4 flops per row, KLU at the default threshold
+// (2e5) and the supernodal LU at a threshold of 1e4.
 TEST(FrictionSolver, ProxNewtonBodyFormFactorisesByKluOrSupernodalLu) {
   Rng rng(23);
-  auto solve = [](const FrictionContactProblem& p, BodyFactorisation f, Eigen::VectorXd& r) {
+  auto solve = [](const FrictionContactProblem& p, BodyFactorisation f, Eigen::VectorXd& r, double threshold = 2e5) {
     FrictionSolverOptions o;
+    EXPECT_EQ(o.supernodal_flops_per_row, 2e5);
+    o.supernodal_flops_per_row = threshold;
     o.method = FrictionMethod::kProxNewton;
     o.body_inner = BodyInnerSolver::kAlartCurnier;   // every factorisation is then one of these systems
     o.body_factorisation = f;
@@ -309,14 +312,19 @@ TEST(FrictionSolver, ProxNewtonBodyFormFactorisesByKluOrSupernodalLu) {
   }
   // 30 bodies, 2000 contacts between random pairs: all but a few of the 435 pairs are coupled.
   const FrictionContactProblem dense = random_body_form(rng, 30, 2000, 0.3);
-  Eigen::VectorXd r_slu, r_auto;
+  Eigen::VectorXd r_slu, r_klu, r_auto, r_low;
   const FrictionSolverResult slu = solve(dense, BodyFactorisation::kSupernodal, r_slu);
+  const FrictionSolverResult klu = solve(dense, BodyFactorisation::kKlu, r_klu);
   const FrictionSolverResult automatic = solve(dense, BodyFactorisation::kAuto, r_auto);
+  const FrictionSolverResult low = solve(dense, BodyFactorisation::kAuto, r_low, 1e4);
   ASSERT_EQ(slu.status, FrictionSolveStatus::kConverged) << slu.error;
-  EXPECT_GT(automatic.supernodal_factorisations, 0);
-  EXPECT_EQ(automatic.supernodal_factorisations, automatic.factorisations);
-  EXPECT_EQ(automatic.newton_iterations, slu.newton_iterations);
-  EXPECT_EQ(r_auto, r_slu);
+  ASSERT_EQ(klu.status, FrictionSolveStatus::kConverged) << klu.error;
+  EXPECT_EQ(automatic.supernodal_factorisations, 0);
+  EXPECT_EQ(r_auto, r_klu);
+  EXPECT_GT(low.supernodal_factorisations, 0);
+  EXPECT_EQ(low.supernodal_factorisations, low.factorisations);
+  EXPECT_EQ(low.newton_iterations, slu.newton_iterations);
+  EXPECT_EQ(r_low, r_slu);
 }
 
 TEST(FrictionSolver, SameProblemSameBits) {
