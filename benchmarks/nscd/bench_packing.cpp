@@ -26,6 +26,7 @@
 #include <string>
 #include <utility>
 
+#include "benchmarks/captured_solves.h"
 #include "solver/dynamics/friction_solver.h"
 #include "solver/scene/simulation.h"
 
@@ -158,12 +159,7 @@ BENCHMARK(BM_DepositedPackingStepConvergedOnce)
 // CPU time per solve; counters: solves, newton (mean per solve), supernodal (mean supernodal factorisations
 // per solve), unconverged, contacts (mean points).
 void BM_DepositedPackingFactorisation(benchmark::State& state) {
-  struct Captured {
-    FrictionContactProblem problem;
-    Eigen::VectorXd r0;
-    FrictionSolverOptions options;
-  };
-  static std::map<int, std::vector<Captured>> cache;
+  static std::map<int, std::vector<bench::CapturedSolve>> cache;
   const int n = static_cast<int>(state.range(0));
   Packing& p = packing(n);
   if (!p.ok) {
@@ -172,34 +168,22 @@ void BM_DepositedPackingFactorisation(benchmark::State& state) {
   }
   auto it = cache.find(n);
   if (it == cache.end()) {
-    std::vector<Captured> solves;
+    std::vector<bench::CapturedSolve> solves;
     World w = *p.world;
     w.mutable_params().solver_method = FrictionMethod::kProxNewton;
-    w.set_solve_observer([&solves](const FrictionContactProblem& prob, const Eigen::VectorXd& r0,
-                                   const FrictionSolverOptions& o) { solves.push_back({prob, r0, o}); });
+    w.set_solve_observer(bench::capture_into(solves));
     for (int step = 0; step < 4; ++step) w.step();
     it = cache.emplace(n, std::move(solves)).first;
   }
   const auto f = static_cast<BodyFactorisation>(state.range(1));
-  long newton = 0, supernodal = 0, unconverged = 0, contacts = 0;
-  for (auto _ : state) {
-    for (const Captured& k : it->second) {
-      FrictionSolverOptions o = k.options;
-      o.body_factorisation = f;
-      Eigen::VectorXd r = k.r0, u;
-      const FrictionSolverResult res = solve_friction_contact(k.problem, o, r, u);
-      newton += res.newton_iterations;
-      supernodal += res.supernodal_factorisations;
-      unconverged += res.status == FrictionSolveStatus::kConverged ? 0 : 1;
-      contacts += k.problem.contacts;
-    }
-  }
+  bench::ResolveTotals t;
+  for (auto _ : state) bench::resolve_all(it->second, f, t);
   const double solves = static_cast<double>(state.iterations()) * static_cast<double>(it->second.size());
   state.counters["solves"] = static_cast<double>(it->second.size());
-  state.counters["newton"] = static_cast<double>(newton) / solves;
-  state.counters["supernodal"] = static_cast<double>(supernodal) / solves;
-  state.counters["unconverged"] = static_cast<double>(unconverged);
-  state.counters["contacts"] = static_cast<double>(contacts) / solves;
+  state.counters["newton"] = static_cast<double>(t.newton) / solves;
+  state.counters["supernodal"] = static_cast<double>(t.supernodal) / solves;
+  state.counters["unconverged"] = static_cast<double>(t.unconverged);
+  state.counters["contacts"] = static_cast<double>(t.contacts) / solves;
 }
 BENCHMARK(BM_DepositedPackingFactorisation)
     ->ArgsProduct({{100, 1000}, {1, 2, 0}})

@@ -16,6 +16,7 @@
 #include <string>
 #include <vector>
 
+#include "benchmarks/captured_solves.h"
 #include "benchmarks/scene/scene_states.h"
 #include "solver/dynamics/friction_solver.h"
 
@@ -23,12 +24,6 @@ namespace {
 
 using namespace crush;
 using namespace crush::bench;
-
-struct Captured {
-  FrictionContactProblem problem;
-  Eigen::VectorXd r0;
-  FrictionSolverOptions options;
-};
 
 struct FactorCase {
   SceneKind kind;
@@ -40,7 +35,7 @@ const std::vector<FactorCase> kFactorCases = {
 
 // The captured problems of a case (built once per process), or the reason they could not be.
 struct CaptureSet {
-  std::vector<Captured> solves;
+  std::vector<CapturedSolve> solves;
   std::string why;
 };
 
@@ -58,10 +53,7 @@ const CaptureSet& captured(const FactorCase& c) {
   WorldParams& p = bs.sim->mutable_world().mutable_params();
   p.solver_method = FrictionMethod::kProxNewton;
   p.gs_tolerance = 1e-6;
-  bs.sim->mutable_world().set_solve_observer(
-      [&set](const FrictionContactProblem& prob, const Eigen::VectorXd& r0, const FrictionSolverOptions& o) {
-        set.solves.push_back({prob, r0, o});
-      });
+  bs.sim->mutable_world().set_solve_observer(capture_into(set.solves));
   for (int s = 0; s < c.steps && !is_stopped(bs.sim->status()); ++s) bs.sim->step();
   bs.sim->mutable_world().set_solve_observer(nullptr);
   if (set.solves.empty()) set.why = "no solves in the timed steps";
@@ -74,31 +66,18 @@ void run_factorisation(benchmark::State& state, const FactorCase& c, BodyFactori
     state.SkipWithError(set.why.c_str());
     return;
   }
-  long newton = 0, supernodal = 0, unconverged = 0, contacts = 0;
-  double max_error = 0.0;
+  ResolveTotals t;
   ThreadCpuTimer cpu;
-  for (auto _ : state) {
-    for (const Captured& k : set.solves) {
-      FrictionSolverOptions o = k.options;
-      o.body_factorisation = f;
-      Eigen::VectorXd r = k.r0, u;
-      const FrictionSolverResult res = solve_friction_contact(k.problem, o, r, u);
-      newton += res.newton_iterations;
-      supernodal += res.supernodal_factorisations;
-      unconverged += res.status == FrictionSolveStatus::kConverged ? 0 : 1;
-      contacts += k.problem.contacts;
-      max_error = std::max(max_error, res.error);
-    }
-  }
+  for (auto _ : state) resolve_all(set.solves, f, t);
   cpu.stop();
   const double n = static_cast<double>(state.iterations()) * static_cast<double>(set.solves.size());
   state.counters["ms_per_solve"] = cpu.ms_per(static_cast<std::int64_t>(n));
   state.counters["solves"] = static_cast<double>(set.solves.size());
-  state.counters["newton"] = static_cast<double>(newton) / n;
-  state.counters["supernodal"] = static_cast<double>(supernodal) / n;
-  state.counters["unconverged"] = static_cast<double>(unconverged);
-  state.counters["max_error"] = max_error;
-  state.counters["contacts"] = static_cast<double>(contacts) / n;
+  state.counters["newton"] = static_cast<double>(t.newton) / n;
+  state.counters["supernodal"] = static_cast<double>(t.supernodal) / n;
+  state.counters["unconverged"] = static_cast<double>(t.unconverged);
+  state.counters["max_error"] = t.max_error;
+  state.counters["contacts"] = static_cast<double>(t.contacts) / n;
 }
 
 const bool kRegistered = [] {

@@ -1,0 +1,50 @@
+// Friction-contact problems captured from a world's steps (World::set_solve_observer) with their warm starts
+// and options, and solved again with the body form's LU set (FrictionSolverOptions::body_factorisation): the
+// paired factorisation benchmarks of bench_scene (Factorisation/*) and bench_nscd
+// (BM_DepositedPackingFactorisation).
+#pragma once
+
+#include <algorithm>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "solver/dynamics/friction_solver.h"
+#include "solver/dynamics/world.h"
+
+namespace crush::bench {
+
+struct CapturedSolve {
+  FrictionContactProblem problem;
+  Eigen::VectorXd r0;
+  FrictionSolverOptions options;
+};
+
+// An observer that appends every solve of the world to `out`.
+inline World::SolveObserver capture_into(std::vector<CapturedSolve>& out) {
+  return [&out](const FrictionContactProblem& p, const Eigen::VectorXd& r0, const FrictionSolverOptions& o) {
+    out.push_back({p, r0, o});
+  };
+}
+
+struct ResolveTotals {
+  long newton = 0, supernodal = 0, unconverged = 0, contacts = 0;
+  double max_error = 0.0;
+};
+
+// Solves each captured problem again from its warm start with its options and the LU `f`; adds to `t`.
+inline void resolve_all(const std::vector<CapturedSolve>& solves, BodyFactorisation f, ResolveTotals& t) {
+  for (const CapturedSolve& k : solves) {
+    FrictionSolverOptions o = k.options;
+    o.body_factorisation = f;
+    Eigen::VectorXd r = k.r0, u;
+    const FrictionSolverResult res = solve_friction_contact(k.problem, o, r, u);
+    t.newton += res.newton_iterations;
+    t.supernodal += res.supernodal_factorisations;
+    t.unconverged += res.status == FrictionSolveStatus::kConverged ? 0 : 1;
+    t.contacts += k.problem.contacts;
+    t.max_error = std::max(t.max_error, res.error);
+  }
+}
+
+}  // namespace crush::bench
