@@ -71,9 +71,9 @@ struct FrictionSolverOptions {
   // threshold in flops per row. 2e5 by paired measurement (the same problems from the same warm starts, CPU
   // per solve, supernodal / KLU; README, "The contact solve"): the 500-fragment tiled grain of bench_scene
   // 0.67-0.72x on its two densest systems (2.3e5-2.6e5 flops per row), 1.1-1.3x on five of its six others
-  // (7e4-1.7e5), the deposited 1000-grain bed 1.6x (2.2e4), a 50-grain tiled bed 0.88x (1.1e4). The
-  // factorisation alone, on the first system of a solve, favours the supernodal LU far more (2.6x at 2.6e5,
-  // 1.4x at 2.2e4): the later systems of a solve factorise faster by KLU.
+  // (7e4-1.7e5), the deposited 1000-grain bed 1.5-1.7x (2.2e4), a 50-grain tiled bed 0.88x (1.1e4). (A
+  // scratch build with -march=native favoured the supernodal LU far more: Eigen's kernels are compiled with
+  // the project's flags, generic x86-64 here, and were 1.5x slower so.)
   BodyFactorisation body_factorisation = BodyFactorisation::kAuto;
   double supernodal_flops_per_row = 2e5;
   // kProxNewton, augmented Lagrangian steps (body form): Anderson acceleration of the outer iteration on
