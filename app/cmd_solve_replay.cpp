@@ -17,7 +17,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <csignal>
 #include <chrono>
 #include <cstdint>
 #include <filesystem>
@@ -180,10 +179,11 @@ int run_replay(const ReplayCliOptions& o) {
         ++solves;
       });
   // Both files, atomically (the folder is made at the first write, after every input check).
+  const nlohmann::json scene_json = crush::io::scene_to_json(scene);
   auto write_outputs = [&](bool complete, const std::string& stop) {
     nlohmann::json j;
     j["complete"] = complete;
-    j["scene"] = crush::io::scene_to_json(scene);
+    j["scene"] = scene_json;
     j["stop"] = stop;
     j["steps"] = sim.world().step_count();
     j["loading_steps"] = sim.loading_steps();
@@ -218,10 +218,10 @@ int run_replay(const ReplayCliOptions& o) {
   while (!crush::is_stopped(sim.status())) {
     if (const int sig = crush::io::pending_signal()) {
       if (!write_outputs(false, "interrupted")) return crush::app::kExitFailure;
-      std::cerr << "crushbench solve-replay: interrupted by " << (sig == SIGTERM ? "SIGTERM" : "SIGINT")
+      std::cerr << "crushbench solve-replay: interrupted by " << crush::io::signal_name(sig)
                 << " at step " << sim.world().step_count() << "; " << o.out_dir
                 << " holds the counts up to it (\"complete\": false)\n";
-      return crush::io::exit_code_of_signal(sig);
+      return crush::io::interrupted_exit_code(sig);
     }
     loading = sim.run_phase() == crush::Phase::kLoading;
     solve_in_step = 0;

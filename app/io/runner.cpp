@@ -433,9 +433,9 @@ int Run::execute() {
     const int sig = pending_signal();
     checkpoint();
     write_summary("interrupted", false);
-    std::cerr << "crushbench run: interrupted by " << (sig == SIGTERM ? "SIGTERM" : "SIGINT") << " at step "
+    std::cerr << "crushbench run: interrupted by " << signal_name(sig) << " at step "
               << sim_->world().step_count() << "; resume with: crushbench run --resume " << dir_ << "\n";
-    return sig == SIGTERM ? kExitInterruptedTerm : kExitInterruptedInt;
+    return interrupted_exit_code(sig);
   }
   if (is_failure(sim_->status())) {
     std::string why;

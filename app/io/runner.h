@@ -59,8 +59,8 @@ struct RunOptions {
   std::function<std::string(const FrictionContactProblem&, const std::string& path)> write_fclib;
 };
 
-inline constexpr int kExitInterruptedInt = 130;   // 128 + SIGINT
-inline constexpr int kExitInterruptedTerm = 143;  // 128 + SIGTERM
+// The exit codes of an interrupted run, kExitInterruptedInt (130) and kExitInterruptedTerm (143), are
+// signal_guard.h's.
 
 // Runs; returns the exit code. Throws SceneError / InputError for bad input (exit 2 in the caller).
 int run_scene(const RunOptions& options);

@@ -9,8 +9,6 @@ namespace crush::io {
 namespace {
 
 volatile std::sig_atomic_t g_signal = 0;
-struct sigaction g_old_int {};
-struct sigaction g_old_term {};
 
 extern "C" void on_signal(int sig) { g_signal = sig; }
 
@@ -23,13 +21,13 @@ SignalGuard::SignalGuard() {
   sa.sa_handler = on_signal;
   sa.sa_flags = SA_RESTART | SA_RESETHAND;
   sigemptyset(&sa.sa_mask);
-  sigaction(SIGINT, &sa, &g_old_int);
-  sigaction(SIGTERM, &sa, &g_old_term);
+  sigaction(SIGINT, &sa, &old_int_);
+  sigaction(SIGTERM, &sa, &old_term_);
 }
 
 SignalGuard::~SignalGuard() {
-  sigaction(SIGINT, &g_old_int, nullptr);
-  sigaction(SIGTERM, &g_old_term, nullptr);
+  sigaction(SIGINT, &old_int_, nullptr);
+  sigaction(SIGTERM, &old_term_, nullptr);
 }
 
 int pending_signal() { return g_signal; }

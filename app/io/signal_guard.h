@@ -4,6 +4,8 @@
 // atomic writes (atomic_file.h) keep the previous files intact then.
 #pragma once
 
+#include <signal.h>
+
 namespace crush::io {
 
 class SignalGuard {
@@ -12,13 +14,20 @@ class SignalGuard {
   ~SignalGuard();
   SignalGuard(const SignalGuard&) = delete;
   SignalGuard& operator=(const SignalGuard&) = delete;
+
+ private:
+  struct sigaction old_int_ {};
+  struct sigaction old_term_ {};
 };
 
 // The signal received since the last SignalGuard was made (SIGINT or SIGTERM), or 0. Async-signal-safe to
 // read from any thread.
 int pending_signal();
 
-// 128 + the signal: the exit code of a command stopped by it (130 SIGINT, 143 SIGTERM).
-inline int exit_code_of_signal(int sig) { return 128 + sig; }
+// The exit code of a command stopped by the signal (128 + signal), and the signal's name.
+inline constexpr int kExitInterruptedInt = 130;   // 128 + SIGINT
+inline constexpr int kExitInterruptedTerm = 143;  // 128 + SIGTERM
+inline int interrupted_exit_code(int sig) { return sig == SIGTERM ? kExitInterruptedTerm : kExitInterruptedInt; }
+inline const char* signal_name(int sig) { return sig == SIGTERM ? "SIGTERM" : "SIGINT"; }
 
 }  // namespace crush::io
