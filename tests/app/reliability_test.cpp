@@ -377,6 +377,42 @@ TEST(Reliability, ReductionSweepGivesOneLineForABadCaseAndRefusesPathSeparators)
   EXPECT_FALSE(fs::exists(dir + "/x"));
 }
 
+// reduction-sweep --bootstrap: intervals over realisations from resampled records, resampled within strata
+// (realisations that differ only by their seed). strength_scaling's realisations are grains of three sizes:
+// resampled across sizes, the force exponent of a replicate would be anything (measured: -0.2 to 0.1);
+// within them it stays near the smoke tier's 1.00 (a slope of 12 grains over a factor 4 in size, standard
+// error ~0.05: the bounds 0.7 and 1.3 are ~6 of them). A negative count is refused by name.
+TEST(Reliability, ReductionSweepBootstrapResamplesWithinStrata) {
+  const std::string dir = temp_dir("sweep_bootstrap");
+  const std::string sweep = std::string(CRUSHBENCH_SOURCE_DIR) + "/scripts/reduction-sweep --build " +
+                            CRUSHBENCH_BINARY_DIR + " --case strength_scaling --scene single --tier smoke" +
+                            " --key grain.vertices --values 14,20 --reference 20 --out " + dir + "/out";
+  const auto bad = crush::test::run_command(sweep + " --bootstrap -1");
+  EXPECT_EQ(bad.exit_code, 2) << bad.err;
+  EXPECT_EQ(count_lines(bad.err), 1) << bad.err;
+  EXPECT_NE(bad.err.find("--bootstrap -1"), std::string::npos) << bad.err;
+  const auto r = crush::test::run_command(sweep + " --bootstrap 4");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  std::ifstream f(dir + "/out/reductions_strength_scaling_grain.vertices.json");
+  const nlohmann::json j = nlohmann::json::parse(f);
+  EXPECT_EQ(j["bootstrap"], 4);
+  const auto& e = j["statistics"]["strength_scaling.force_exponent"];
+  ASSERT_EQ(e["bootstrap_ci95"].size(), 2U);
+  for (int v = 0; v < 2; ++v) {
+    const auto& ci = e["bootstrap_ci95"][v];
+    ASSERT_TRUE(ci.is_array()) << e.dump();
+    EXPECT_LE(ci[0].get<double>(), ci[1].get<double>());
+    EXPECT_GT(ci[0].get<double>(), 0.7) << e.dump();
+    EXPECT_LT(ci[1].get<double>(), 1.3) << e.dump();
+    EXPECT_GE(e["bootstrap_sd"][v].get<double>(), 0.0);
+  }
+  // The replicates are kept per value, four each.
+  std::ifstream b(dir + "/out/grain.vertices=14/bootstrap.json");
+  const nlohmann::json kept = nlohmann::json::parse(b);
+  EXPECT_EQ(kept["replicates"], 4);
+  EXPECT_EQ(kept["statistics"]["strength_scaling.force_exponent"].size(), 4U);
+}
+
 TEST(Reliability, BenchCompareRefusesAMachineNameWithPathSeparators) {
   const std::string dir = temp_dir("bench_machine");
   const auto r = crush::test::run_command(std::string(CRUSHBENCH_SOURCE_DIR) + "/scripts/bench-compare --machine ../../" +
