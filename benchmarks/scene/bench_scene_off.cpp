@@ -88,7 +88,9 @@ void runner_outputs(benchmark::State& state, Outputs outputs, int steps) {
   o.out_dir = dir.string();
   o.quiet = true;
   o.overrides = {"deposition.enabled=false", "time.max_steps=" + std::to_string(steps), "output.timeseries_every=100",
-                 "output.vtk_every=0", "output.checkpoint_every=0"};
+                 "output.vtk_every=0", "output.checkpoint_every=0",
+                 // the scene's solve until it moved to prox_newton (scene_states.h: load_ci_scene)
+                 "solver.method=\"gauss_seidel\"", "solver.gs_tolerance=1e-6"};
   if (outputs == Outputs::kOff) {
     o.overrides.insert(o.overrides.end(), {"output.snapshot_h_m=[]", "output.snapshot_force_N=[]"});
   } else {

@@ -17,9 +17,11 @@
 // CPU per step); leave them out with --benchmark_filter=-Large. GsCap/* varies gs_max_iterations on the
 // 50-fragment state to show what a step's cost is made of.
 //
-// Converged/* are the same states (same cut, same settling with the scene's Gauss-Seidel) whose timed steps
-// solve with solver.method = prox_newton to solver.gs_tolerance = 1e-6 (issue 13's target: converged to
-// 1e-6 at no more than 30 ms a step at 500 fragments). Counters as above, and newton (mean Newton
+// Every family but Converged/* steps with Gauss-Seidel at the scene's sweep cap (pinned in load_ci_scene,
+// at 1e-6 for the single grain: the CI single-grain scene itself runs prox_newton at 1e-4). Converged/* are
+// the same states (same cut, same settling with Gauss-Seidel) whose timed steps solve with solver.method =
+// prox_newton to solver.gs_tolerance = 1e-6 (issue 13's target: converged to 1e-6 at no more than 30 ms a
+// step at 500 fragments). Counters as above, and newton (mean Newton
 // iterations per step) and max_residual (the largest fc3d_error of a timed step): unconverged = 0 and
 // max_residual <= 1e-6 say the figure is for converged steps.
 #include <benchmark/benchmark.h>

@@ -61,8 +61,17 @@ inline constexpr int kPrismSides = 16;
 inline constexpr std::uint64_t kCutSeedOffset = 0x5ce9eb1e5c0ffeeULL;
 
 // Reads data/scenes/<file> (with its include). Throws io::SceneError on a bad file.
+// The contact solve is pinned to Gauss-Seidel at the single-grain scene's former tolerance, 1e-6 (the sweep
+// cap stays the scene's): the CI single-grain scene runs prox_newton at 1e-4 since the single-grain tolerance
+// sweep (README, "The contact solve"), while these families keep timing and hashing what they always did;
+// Converged/* and Factorisation/* time prox Newton on the same states. The packed bed's scene is Gauss-Seidel
+// at 1e-4 and stays as it is.
+inline constexpr double kPinnedSingleGrainTolerance = 1e-6;
 inline Scene load_ci_scene(SceneKind k) {
-  return io::load_scene_file(std::string(CRUSHBENCH_SOURCE_DIR) + "/data/scenes/" + scene_file(k));
+  Scene s = io::load_scene_file(std::string(CRUSHBENCH_SOURCE_DIR) + "/data/scenes/" + scene_file(k));
+  s.solver.method = FrictionMethod::kGaussSeidel;
+  if (k == SceneKind::kSingleGrain) s.solver.gs_tolerance = kPinnedSingleGrainTolerance;
+  return s;
 }
 
 inline double extent_along(const ConvexPolyhedron& p, const Vec3& d) {
