@@ -92,10 +92,17 @@ std::string sweep_markdown(const json& j, const std::string& file, const std::st
     const json& ref = j["reference"];
     const json agreeing = j.value("cheapest_agreeing", json());
     const auto text = [](const json& v) { return v.is_string() ? v.get<std::string>() : v.dump(); };
+    // With --bootstrap the sweep judged moves by intervals over the realisations (scripts/reduction-sweep).
+    const json boot = j.value("bootstrap", json(0));
+    const long resamples = boot.is_number_integer() ? boot.get<long>() : 0;
+    const std::string intervals =
+        resamples > 0 ? "95% intervals over the realisations (their records resampled " + std::to_string(resamples) +
+                            " times; the case's own where a value has none)"
+                      : "95% intervals";
     md << "Reference (the most accurate value): " << text(ref)
-       << ". *moved*: differs from the reference by more than the combined 95% intervals (by more than the tolerance "
-          "without an interval; another outcome for a bound). Cheapest value whose statistics all agree with the "
-          "reference: "
+       << ". *moved*: differs from the reference by more than the combined " << intervals
+       << " (by more than the tolerance without an interval; another outcome for a bound). Cheapest value whose "
+          "statistics all agree with the reference: "
        << (agreeing.is_null() ? std::string("none") : text(agreeing)) << ".\n\n";
   }
   if (!image.empty()) md << "![" << kase << " against " << key << "](" << image << ")\n\n";

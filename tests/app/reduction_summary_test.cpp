@@ -99,6 +99,15 @@ TEST(ReductionSection, OutcomesAndMovesFromTheReferenceAreMarked) {
   write(dir + "/reductions_packed_bed_loading.rate.json", agreeing);
   const std::string md2 = reduction_section(dir, "").markdown;
   EXPECT_NE(md2.find("| 2.03 **(not reproduced)** | 2.8 |"), std::string::npos) << md2;
+  EXPECT_NE(md2.find("by more than the combined 95% intervals (by more"), std::string::npos) << md2;
+  // A sweep judged with --bootstrap says that its intervals are over the realisations.
+  std::string boot = kRateSweep;
+  boot.replace(boot.find("\"reference\""), 0, "\"bootstrap\": 200, ");
+  write(dir + "/reductions_packed_bed_loading.rate.json", boot);
+  const std::string md3 = reduction_section(dir, "").markdown;
+  EXPECT_NE(md3.find("combined 95% intervals over the realisations (their records resampled 200 times;"),
+            std::string::npos)
+      << md3;
 }
 
 void expect_refused(const std::string& text, const std::string& needle) {
