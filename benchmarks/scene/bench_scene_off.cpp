@@ -22,6 +22,8 @@
 
 #include <filesystem>
 #include <functional>
+#include <iomanip>
+#include <sstream>
 #include <string>
 #include <utility>
 #include <vector>
@@ -79,6 +81,13 @@ void register_pair(const std::string& family, int grains, const std::vector<std:
 // counts; the per-step cost of a variant is the slope (t(6000) - t(2000)) / 4000 (summarize.py).
 enum class Outputs : int { kOff = 0, kIdleSnapshots, kIdleAll };
 
+// A double as text that reads back to the same bits (a scene override's value).
+std::string exact_text(double x) {
+  std::ostringstream t;
+  t << std::setprecision(17) << x;
+  return t.str();
+}
+
 void runner_outputs(benchmark::State& state, Outputs outputs, int steps) {
   namespace fs = std::filesystem;
   const fs::path dir = fs::temp_directory_path() /
@@ -89,8 +98,8 @@ void runner_outputs(benchmark::State& state, Outputs outputs, int steps) {
   o.quiet = true;
   o.overrides = {"deposition.enabled=false", "time.max_steps=" + std::to_string(steps), "output.timeseries_every=100",
                  "output.vtk_every=0", "output.checkpoint_every=0",
-                 // the scene's solve until it moved to prox_newton (scene_states.h: load_ci_scene)
-                 "solver.method=\"gauss_seidel\"", "solver.gs_tolerance=1e-6"};
+                 // the pinned solve of load_ci_scene (scene_states.h), as overrides of the scene file
+                 "solver.method=\"gauss_seidel\"", "solver.gs_tolerance=" + exact_text(kPinnedSingleGrainTolerance)};
   if (outputs == Outputs::kOff) {
     o.overrides.insert(o.overrides.end(), {"output.snapshot_h_m=[]", "output.snapshot_force_N=[]"});
   } else {
