@@ -28,7 +28,7 @@ inline World::SolveObserver capture_into(std::vector<CapturedSolve>& out) {
 }
 
 struct ResolveTotals {
-  long newton = 0, supernodal = 0, unconverged = 0, contacts = 0;
+  long newton = 0, supernodal = 0, umfpack = 0, unconverged = 0, contacts = 0;
   double max_error = 0.0;
 };
 
@@ -41,6 +41,7 @@ inline void resolve_all(const std::vector<CapturedSolve>& solves, BodyFactorisat
     const FrictionSolverResult res = solve_friction_contact(k.problem, o, r, u);
     t.newton += res.newton_iterations;
     t.supernodal += res.supernodal_factorisations;
+    t.umfpack += res.umfpack_factorisations;
     t.unconverged += res.status == FrictionSolveStatus::kConverged ? 0 : 1;
     t.contacts += k.problem.contacts;
     t.max_error = std::max(t.max_error, res.error);

@@ -151,13 +151,13 @@ BENCHMARK(BM_DepositedPackingStepConvergedOnce)
     ->Unit(benchmark::kMillisecond)
     ->Iterations(1);
 
-// The body form's two sparse LUs (FrictionSolverOptions::body_factorisation) on a packing's converged
-// steps, paired: the problems of BM_DepositedPackingStepConverged's steps (prox Newton at 1e-6: the untimed
-// first step and the three timed ones, captured once per N by World::set_solve_observer with their warm
-// starts and options) are each solved again with the LU forced to KLU (range(1) = 1), to the supernodal
-// SparseLU (2), or left to kAuto (0; by AMD's flop count per row, FrictionSolverOptions::supernodal_flops_per_row).
-// CPU time per solve; counters: solves, newton (mean per solve), supernodal (mean supernodal factorisations
-// per solve), unconverged, contacts (mean points).
+// The body form's sparse LUs (FrictionSolverOptions::body_factorisation) on a packing's converged steps,
+// paired: the problems of BM_DepositedPackingStepConverged's steps (prox Newton at 1e-6: the untimed first
+// step and the three timed ones, captured once per N by World::set_solve_observer with their warm starts and
+// options) are each solved again with the LU forced to KLU (range(1) = 1), to the supernodal SparseLU (2), to
+// UMFPACK (3), or left to kAuto (0; by AMD's flop count per row, FrictionSolverOptions::umfpack_flops_per_row).
+// CPU time per solve; counters: solves, newton (mean per solve), supernodal and umfpack (mean factorisations
+// of each per solve), unconverged, contacts (mean points).
 void BM_DepositedPackingFactorisation(benchmark::State& state) {
   static std::map<int, std::vector<bench::CapturedSolve>> cache;
   const int n = static_cast<int>(state.range(0));
@@ -182,11 +182,12 @@ void BM_DepositedPackingFactorisation(benchmark::State& state) {
   state.counters["solves"] = static_cast<double>(it->second.size());
   state.counters["newton"] = static_cast<double>(t.newton) / solves;
   state.counters["supernodal"] = static_cast<double>(t.supernodal) / solves;
+  state.counters["umfpack"] = static_cast<double>(t.umfpack) / solves;
   state.counters["unconverged"] = static_cast<double>(t.unconverged);
   state.counters["contacts"] = static_cast<double>(t.contacts) / solves;
 }
 BENCHMARK(BM_DepositedPackingFactorisation)
-    ->ArgsProduct({{100, 1000}, {1, 2, 0}})
+    ->ArgsProduct({{100, 1000}, {1, 2, 0, 3}})
     ->ArgNames({"grains", "lu"})
     ->Unit(benchmark::kMillisecond)
     ->Iterations(1);

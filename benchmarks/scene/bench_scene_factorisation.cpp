@@ -1,13 +1,14 @@
-// The body form's two sparse LUs (FrictionSolverOptions::body_factorisation) on the problems of bench_scene's
+// The body form's sparse LUs (FrictionSolverOptions::body_factorisation) on the problems of bench_scene's
 // Converged/* steps, paired. The state is built as Converged/* builds it (scene_states.h), the timed steps of
 // that case are taken with prox Newton to 1e-6, and World::set_solve_observer keeps every problem those steps
 // solve with its warm start and options. Each benchmark then solves all of them again, from the same warm
-// starts, with the factorisation forced to KLU, to the supernodal SparseLU, or left to kAuto (AMD's flop count
-// per row against FrictionSolverOptions::supernodal_flops_per_row). The problems are the same for the three, so the
-// ratio of their times is the factorisation's (and of the Newton paths it takes, which rounding can change).
+// starts, with the factorisation forced to KLU, to the supernodal SparseLU, to UMFPACK, or left to kAuto (AMD's
+// flop count per row against FrictionSolverOptions::umfpack_flops_per_row). The problems are the same for all,
+// so the ratio of their times is the factorisation's (and of the Newton paths it takes, which rounding can
+// change).
 //
-// Counters: ms_per_solve (CPU), solves, newton (mean per solve), supernodal (mean supernodal factorisations
-// per solve), unconverged, max_error, contacts (mean points per problem).
+// Counters: ms_per_solve (CPU), solves, newton (mean per solve), supernodal and umfpack (mean factorisations
+// of each per solve), unconverged, max_error, contacts (mean points per problem).
 //   build/bench_scene --benchmark_filter='^Factorisation/' --benchmark_format=json
 #include <benchmark/benchmark.h>
 
@@ -75,6 +76,7 @@ void run_factorisation(benchmark::State& state, const FactorCase& c, BodyFactori
   state.counters["solves"] = static_cast<double>(set.solves.size());
   state.counters["newton"] = static_cast<double>(t.newton) / n;
   state.counters["supernodal"] = static_cast<double>(t.supernodal) / n;
+  state.counters["umfpack"] = static_cast<double>(t.umfpack) / n;
   state.counters["unconverged"] = static_cast<double>(t.unconverged);
   state.counters["max_error"] = t.max_error;
   state.counters["contacts"] = static_cast<double>(t.contacts) / n;
@@ -82,7 +84,8 @@ void run_factorisation(benchmark::State& state, const FactorCase& c, BodyFactori
 
 const bool kRegistered = [] {
   const std::pair<const char*, BodyFactorisation> kinds[] = {
-      {"klu", BodyFactorisation::kKlu}, {"supernodal", BodyFactorisation::kSupernodal}, {"auto", BodyFactorisation::kAuto}};
+      {"klu", BodyFactorisation::kKlu}, {"supernodal", BodyFactorisation::kSupernodal}, {"auto", BodyFactorisation::kAuto},
+      {"umfpack", BodyFactorisation::kUmfpack}};
   for (const FactorCase& c : kFactorCases)
     for (const auto& [label, f] : kinds) {
       const std::string name = std::string("Factorisation/") + (c.kind == SceneKind::kSingleGrain ? "SingleGrainCI" : "PackedBedCI") +

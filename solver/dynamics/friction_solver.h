@@ -37,11 +37,13 @@ bool friction_method_from_string(const std::string& name, FrictionMethod& out);
 enum class BodyInnerSolver : std::uint8_t { kHybrid = 0, kAlartCurnier, kPrimalAugmentedLagrangian };
 
 // How kProxNewton factorises a body-form problem's Alart-Curnier system (6n x 6n over the bodies, prox_newton.h):
-// SuiteSparse's KLU (left-looking, scalar: fast where the factors stay sparse, as in a packed bed), Eigen's
-// supernodal SparseLU (dense kernels: fast where fill makes the factors dense, as in a grain crushed into
-// hundreds of fragments that tile it), or, kAuto, the supernodal LU only where AMD's flop count of the LU
-// (from the system's pattern) exceeds FrictionSolverOptions::supernodal_flops_per_row.
-enum class BodyFactorisation : std::uint8_t { kAuto = 0, kKlu, kSupernodal };
+// SuiteSparse's KLU (left-looking, scalar: fast where the factors stay sparse, as in a packed bed),
+// SuiteSparse's UMFPACK (multifrontal, dense fronts through the BLAS: fast where fill makes the factors dense,
+// as in a grain crushed into hundreds of fragments that tile it), Eigen's supernodal SparseLU (dense kernels
+// of its own; slower than UMFPACK on every system measured, kept for comparisons), or, kAuto, UMFPACK only
+// where AMD's flop count of the LU (from the system's pattern) exceeds
+// FrictionSolverOptions::umfpack_flops_per_row, else KLU.
+enum class BodyFactorisation : std::uint8_t { kAuto = 0, kKlu, kSupernodal, kUmfpack };
 
 struct FrictionSolverOptions {
   FrictionMethod method = FrictionMethod::kGaussSeidel;
@@ -68,14 +70,14 @@ struct FrictionSolverOptions {
   // kProxNewton on a body-form problem: the inner solve of each proximal step (prox_newton.h).
   BodyInnerSolver body_inner = BodyInnerSolver::kHybrid;
   // kProxNewton on a body-form problem: the sparse LU of its Alart-Curnier systems (above), and kAuto's
-  // threshold in flops per row. 2e5 by paired measurement (the same problems from the same warm starts, CPU
-  // per solve, supernodal / KLU; README, "The contact solve"): the 500-fragment tiled grain of bench_scene
-  // 0.67-0.72x on its two densest systems (2.3e5-2.6e5 flops per row), 1.1-1.3x on five of its six others
-  // (7e4-1.7e5), the deposited 1000-grain bed 1.5-1.7x (2.2e4), a 50-grain tiled bed 0.88x (1.1e4). (A
-  // scratch build with -march=native favoured the supernodal LU far more: Eigen's kernels are compiled with
-  // the project's flags, generic x86-64 here, and were 1.5x slower so.)
+  // threshold in flops per row. 1.5e4 by paired measurement (the same problems from the same warm starts,
+  // CPU per solve, medians of 2-3 runs, UMFPACK / KLU; README, "The contact solve"): the deposited 1000-grain
+  // bed 0.60x (2.2e4 flops per row) and the 500-fragment tiled grain of bench_scene ~0.4x (7e4-2.6e5), but
+  // a 50-grain tiled bed 1.35x (1.1e4), the deposited 100-grain bed 1.6x (1.8e3) and the 50-fragment grain
+  // 1.2x: between 1.1e4 and 2.2e4. No CI or nightly scene reaches it (their single-grain systems stay below
+  // 2e3 flops per row), so they factorise by KLU as before, to the bit.
   BodyFactorisation body_factorisation = BodyFactorisation::kAuto;
-  double supernodal_flops_per_row = 2e5;
+  double umfpack_flops_per_row = 1.5e4;
   // kProxNewton, augmented Lagrangian steps (body form): Anderson acceleration of the outer iteration on
   // the multipliers and De Saxce's term, over the last `anderson_memory` steps (anderson.h); 0: off.
   // 5 by measurement (README, "The contact solve": never more than 2% more Newton iterations on our exported
@@ -125,8 +127,10 @@ struct FrictionSolverResult {
   // solve missed refactor_tolerance).
   int refactorisations = 0;
   int refactor_rejections = 0;
-  // prox Newton, body form: factorisations by the supernodal LU (counted in factorisations; the others: KLU).
+  // prox Newton, body form: factorisations by the supernodal LU and by UMFPACK (counted in factorisations; the
+  // others: KLU).
   int supernodal_factorisations = 0;
+  int umfpack_factorisations = 0;
   long long local_not_converged = 0;  // local solves that hit their cap (their last iterate was used)
   int bad_block = -1;              // first contact whose diagonal block was rejected
 };

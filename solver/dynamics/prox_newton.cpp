@@ -14,6 +14,7 @@
 #include <Eigen/SparseLU>
 
 #include <amd.h>
+#include <umfpack.h>
 
 #include "solver/dynamics/alart_curnier.h"
 #include "solver/dynamics/anderson.h"
@@ -143,15 +144,56 @@ double amd_lu_flops_per_row(const SparseMat& A) {
   return (info[AMD_NDIV] + 2.0 * info[AMD_NMULTSUBS_LU]) / n;
 }
 
+// SuiteSparse's UMFPACK (multifrontal: dense frontal matrices through the BLAS): the symbolic analysis once
+// from the pattern alone (so that it does not depend on the first system's values), a numeric factorisation
+// per Newton system, UMFPACK's defaults otherwise (its strategy, AMD order and threshold pivoting) but no
+// iterative refinement in the solve, as KLU and SparseLU have none (the Newton direction needs no more). A
+// singular system counts as a failed factorisation.
+class UmfpackLu {
+ public:
+  UmfpackLu() {
+    umfpack_di_defaults(control_);
+    control_[UMFPACK_IRSTEP] = 0;
+  }
+  ~UmfpackLu() {
+    if (numeric_) umfpack_di_free_numeric(&numeric_);
+    if (symbolic_) umfpack_di_free_symbolic(&symbolic_);
+  }
+  UmfpackLu(const UmfpackLu&) = delete;
+  UmfpackLu& operator=(const UmfpackLu&) = delete;
+
+  bool analyze(const SparseMat& A) {
+    const int n = static_cast<int>(A.rows());
+    return umfpack_di_symbolic(n, n, A.outerIndexPtr(), A.innerIndexPtr(), nullptr, &symbolic_, control_, info_) ==
+           UMFPACK_OK;
+  }
+  bool factorize(const SparseMat& A) {
+    if (numeric_) umfpack_di_free_numeric(&numeric_);
+    return umfpack_di_numeric(A.outerIndexPtr(), A.innerIndexPtr(), A.valuePtr(), symbolic_, &numeric_, control_,
+                              info_) == UMFPACK_OK;
+  }
+  bool solve(const SparseMat& A, const Eigen::VectorXd& b, Eigen::VectorXd& x) {
+    x.resize(b.size());
+    return umfpack_di_solve(UMFPACK_A, A.outerIndexPtr(), A.innerIndexPtr(), A.valuePtr(), x.data(), b.data(),
+                            numeric_, control_, info_) == UMFPACK_OK;
+  }
+
+ private:
+  double control_[UMFPACK_CONTROL];
+  double info_[UMFPACK_INFO];
+  void* symbolic_ = nullptr;
+  void* numeric_ = nullptr;
+};
+
 // ------------------------------------------------------------------ body form: a 6n x 6n system
-// Factorised by KLU or by Eigen's supernodal SparseLU (COLAMD order, partial pivoting; single-threaded: its
-// dense kernels are Eigen's own, not the parallel GEMM), chosen once per system by
-// options.body_factorisation (kAuto: by the AMD flop count, options.supernodal_flops_per_row).
+// Factorised by KLU, by UMFPACK, or by Eigen's supernodal SparseLU (COLAMD order, partial pivoting; its dense
+// kernels are Eigen's own, compiled for generic x86-64), chosen once per system by options.body_factorisation
+// (kAuto: UMFPACK where AMD's flop count per row exceeds options.umfpack_flops_per_row, else KLU).
 class BodySystem {
  public:
   // The options and result are those of the solve.
   BodySystem(const detail::BodyOperator& op, const FrictionSolverOptions& opt, FrictionSolverResult& res)
-      : op_(op), choice_(opt.body_factorisation), supernodal_threshold_(opt.supernodal_flops_per_row), res_(res) {
+      : op_(op), choice_(opt.body_factorisation), umfpack_threshold_(opt.umfpack_flops_per_row), res_(res) {
     build_body_pattern(op, pattern_, offsets_, mass_offset_);
     c_inv_.resize(static_cast<std::size_t>(op.contacts()));
     b_.resize(static_cast<std::size_t>(op.contacts()));
@@ -170,12 +212,21 @@ class BodySystem {
       add_contact_blocks(op_.link(c), offsets_[static_cast<std::size_t>(c)], g, pattern_);
     }
     if (!analyzed_) {
-      supernodal_ = choice_ == BodyFactorisation::kSupernodal ||
-                    (choice_ == BodyFactorisation::kAuto &&
-                     amd_lu_flops_per_row(pattern_.matrix()) > supernodal_threshold_);
-      if (supernodal_) slu_.analyzePattern(pattern_.matrix());
-      else lu_.analyzePattern(pattern_.matrix());
+      supernodal_ = choice_ == BodyFactorisation::kSupernodal;
+      umfpack_ = choice_ == BodyFactorisation::kUmfpack ||
+                 (choice_ == BodyFactorisation::kAuto && amd_lu_flops_per_row(pattern_.matrix()) > umfpack_threshold_);
+      if (umfpack_) {
+        if (!umf_.analyze(pattern_.matrix())) return false;
+      } else if (supernodal_) {
+        slu_.analyzePattern(pattern_.matrix());
+      } else {
+        lu_.analyzePattern(pattern_.matrix());
+      }
       analyzed_ = true;
+    }
+    if (umfpack_) {
+      ++res_.umfpack_factorisations;
+      return umf_.factorize(pattern_.matrix());
     }
     if (supernodal_) {
       ++res_.supernodal_factorisations;
@@ -196,7 +247,9 @@ class BodySystem {
       if (l.b1 >= 0) rhs.segment<6>(6 * l.b1).noalias() -= l.J1.transpose() * y;
     }
     Eigen::VectorXd dv;
-    if (supernodal_) {
+    if (umfpack_) {
+      if (!umf_.solve(pattern_.matrix(), rhs, dv)) return false;
+    } else if (supernodal_) {
       dv = slu_.solve(rhs);
       if (slu_.info() != Eigen::Success) return false;
     } else {
@@ -223,12 +276,14 @@ class BodySystem {
   std::vector<int> mass_offset_;
   std::vector<Mat3> c_inv_, b_;
   const BodyFactorisation choice_;
-  const double supernodal_threshold_;
+  const double umfpack_threshold_;
   FrictionSolverResult& res_;
   SparseLUSolver lu_;
   Eigen::SparseLU<SparseMat, Eigen::COLAMDOrdering<int>> slu_;
+  UmfpackLu umf_;
   bool analyzed_ = false;
   bool supernodal_ = false;
+  bool umfpack_ = false;
 };
 
 // ------------------------------------------------------------------ local form: a 3m x 3m system

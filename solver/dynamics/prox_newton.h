@@ -19,8 +19,8 @@
 //     |F| <= kInnerReduction |F(r_k)|. Then r_k = r, the iterate is projected on the cones and the exact
 //     error decides. (Measured: Siconos PROX's rule alpha = 5 error made Capsules take 107 Newton steps,
 //     the 124-point step 250 of the CI bed 81; alpha from 1e-6 takes 35 and 39.)
-//  3. The linear solve, by form of W (both sparse direct: SuiteSparse's KLU through Eigen's KLUSupport, or
-//     for a body form with dense factors Eigen's supernodal SparseLU, options.supernodal_flops_per_row):
+//  3. The linear solve, by form of W (both sparse direct: SuiteSparse's KLU, or for a body form with dense
+//     factors SuiteSparse's UMFPACK, options.body_factorisation and umfpack_flops_per_row):
 //     local form: the 3m x 3m matrix (A + B Lambda) + B W on W's block pattern;
 //     body form:  with C = A + B Lambda (invertible for alpha > 0) and G = C^-1 B, eliminate dr:
 //       (M + sum_c J_c^T G_c J_c) dv = -sum_c J_c^T C_c^-1 F_c,   dr_c = C_c^-1 (-F_c - B_c J_c dv),

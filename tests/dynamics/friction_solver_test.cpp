@@ -272,17 +272,17 @@ TEST(FrictionSolver, CapsAndBadInputAreNamed) {
   EXPECT_EQ(solve_friction_contact(p, o, r, u).status, FrictionSolveStatus::kInvalidInput);
 }
 
-// The body form's Alart-Curnier systems are factorised by KLU or by the supernodal SparseLU
-// (options.body_factorisation). Both converge tightly; kAuto takes KLU where the factors stay sparse (a few
-// bodies: the same bits as kKlu) and the supernodal LU above its threshold: every pair of 30 bodies in
-// contact gives a dense 180 x 180 system, AMD's count ~2e4 flops per row, KLU at the default threshold
-// (2e5) and the supernodal LU at a threshold of 1e4.
-TEST(FrictionSolver, ProxNewtonBodyFormFactorisesByKluOrSupernodalLu) {
+// The body form's Alart-Curnier systems are factorised by KLU, the supernodal SparseLU or UMFPACK
+// (options.body_factorisation). All converge tightly; kAuto takes KLU where the factors stay sparse (a few
+// bodies: the same bits as kKlu) and UMFPACK above its threshold: every pair of 30 bodies in contact gives a
+// dense 180 x 180 system, AMD's count ~2e4 flops per row: KLU at a threshold of 1e5 (the same bits as kKlu)
+// and UMFPACK at 1e4 (the same bits as kUmfpack).
+TEST(FrictionSolver, ProxNewtonBodyFormFactorisesByKluSupernodalLuOrUmfpack) {
   Rng rng(23);
-  auto solve = [](const FrictionContactProblem& p, BodyFactorisation f, Eigen::VectorXd& r, double threshold = 2e5) {
+  auto solve = [](const FrictionContactProblem& p, BodyFactorisation f, Eigen::VectorXd& r, double threshold = 1.5e4) {
     FrictionSolverOptions o;
-    EXPECT_EQ(o.supernodal_flops_per_row, 2e5);
-    o.supernodal_flops_per_row = threshold;
+    EXPECT_EQ(o.umfpack_flops_per_row, 1.5e4);
+    o.umfpack_flops_per_row = threshold;
     o.method = FrictionMethod::kProxNewton;
     o.body_inner = BodyInnerSolver::kAlartCurnier;   // every factorisation is then one of these systems
     o.body_factorisation = f;
@@ -293,20 +293,29 @@ TEST(FrictionSolver, ProxNewtonBodyFormFactorisesByKluOrSupernodalLu) {
   };
   for (int trial = 0; trial < 6; ++trial) {
     const FrictionContactProblem p = random_body_form(rng, 4 + trial, 12 + 4 * trial, rng.uniform(0.1, 1.0));
-    Eigen::VectorXd r_klu, r_slu, r_auto;
+    Eigen::VectorXd r_klu, r_slu, r_auto, r_umf;
     const FrictionSolverResult klu = solve(p, BodyFactorisation::kKlu, r_klu);
     const FrictionSolverResult slu = solve(p, BodyFactorisation::kSupernodal, r_slu);
     const FrictionSolverResult automatic = solve(p, BodyFactorisation::kAuto, r_auto);
-    for (const FrictionSolverResult* res : {&klu, &slu}) {
+    const FrictionSolverResult umf = solve(p, BodyFactorisation::kUmfpack, r_umf);
+    for (const FrictionSolverResult* res : {&klu, &slu, &umf}) {
       ASSERT_EQ(res->status, FrictionSolveStatus::kConverged) << "trial " << trial << " error " << res->error;
       EXPECT_LE(res->error, 1e-10);
     }
     EXPECT_DOUBLE_EQ(fc3d_error(p, r_slu), slu.error);
+    EXPECT_DOUBLE_EQ(fc3d_error(p, r_umf), umf.error);
     expect_in_cone(p, r_slu);
+    expect_in_cone(p, r_umf);
     EXPECT_EQ(klu.supernodal_factorisations, 0);
+    EXPECT_EQ(klu.umfpack_factorisations, 0);
     EXPECT_GT(slu.factorisations, 0);
     EXPECT_EQ(slu.supernodal_factorisations, slu.factorisations);
+    EXPECT_EQ(umf.umfpack_factorisations, umf.factorisations);
+    EXPECT_EQ(umf.supernodal_factorisations, 0);
+    // The same Newton path up to rounding: the iteration counts of the two LUs differ by at most a few.
+    EXPECT_LE(std::abs(umf.newton_iterations - klu.newton_iterations), 3) << trial;
     EXPECT_EQ(automatic.supernodal_factorisations, 0) << trial;
+    EXPECT_EQ(automatic.umfpack_factorisations, 0) << trial;
     EXPECT_EQ(automatic.newton_iterations, klu.newton_iterations) << trial;
     EXPECT_EQ(r_auto, r_klu) << trial;
   }
@@ -315,16 +324,23 @@ TEST(FrictionSolver, ProxNewtonBodyFormFactorisesByKluOrSupernodalLu) {
   Eigen::VectorXd r_slu, r_klu, r_auto, r_low;
   const FrictionSolverResult slu = solve(dense, BodyFactorisation::kSupernodal, r_slu);
   const FrictionSolverResult klu = solve(dense, BodyFactorisation::kKlu, r_klu);
-  const FrictionSolverResult automatic = solve(dense, BodyFactorisation::kAuto, r_auto);
+  const FrictionSolverResult automatic = solve(dense, BodyFactorisation::kAuto, r_auto, 1e5);
   const FrictionSolverResult low = solve(dense, BodyFactorisation::kAuto, r_low, 1e4);
+  Eigen::VectorXd r_umf;
+  const FrictionSolverResult umf = solve(dense, BodyFactorisation::kUmfpack, r_umf);
   ASSERT_EQ(slu.status, FrictionSolveStatus::kConverged) << slu.error;
   ASSERT_EQ(klu.status, FrictionSolveStatus::kConverged) << klu.error;
-  EXPECT_EQ(automatic.supernodal_factorisations, 0);
+  ASSERT_EQ(umf.status, FrictionSolveStatus::kConverged) << umf.error;
+  EXPECT_LE(umf.error, 1e-10);
+  EXPECT_EQ(umf.umfpack_factorisations, umf.factorisations);
+  EXPECT_EQ(slu.supernodal_factorisations, slu.factorisations);
+  EXPECT_EQ(automatic.umfpack_factorisations, 0);
   EXPECT_EQ(r_auto, r_klu);
-  EXPECT_GT(low.supernodal_factorisations, 0);
-  EXPECT_EQ(low.supernodal_factorisations, low.factorisations);
-  EXPECT_EQ(low.newton_iterations, slu.newton_iterations);
-  EXPECT_EQ(r_low, r_slu);
+  EXPECT_GT(low.umfpack_factorisations, 0);
+  EXPECT_EQ(low.umfpack_factorisations, low.factorisations);
+  EXPECT_EQ(low.supernodal_factorisations, 0);
+  EXPECT_EQ(low.newton_iterations, umf.newton_iterations);
+  EXPECT_EQ(r_low, r_umf);
 }
 
 TEST(FrictionSolver, SameProblemSameBits) {
