@@ -71,11 +71,11 @@ struct FrictionSolverOptions {
   BodyInnerSolver body_inner = BodyInnerSolver::kHybrid;
   // kProxNewton on a body-form problem: the sparse LU of its Alart-Curnier systems (above), and kAuto's
   // threshold in flops per row. 1.5e4 by paired measurement (the same problems from the same warm starts,
-  // CPU per solve, medians of 2-3 runs, UMFPACK / KLU; README, "The contact solve"): the deposited 1000-grain
-  // bed 0.60x (2.2e4 flops per row) and the 500-fragment tiled grain of bench_scene ~0.4x (7e4-2.6e5), but
-  // a 50-grain tiled bed 1.35x (1.1e4), the deposited 100-grain bed 1.6x (1.8e3) and the 50-fragment grain
-  // 1.2x: between 1.1e4 and 2.2e4. No CI or nightly scene reaches it (their single-grain systems stay below
-  // 2e3 flops per row), so they factorise by KLU as before, to the bit.
+  // CPU per solve, medians of 2-3 runs, UMFPACK / KLU, the BLAS on one thread; README, "The contact solve"):
+  // the 500-fragment tiled grain of bench_scene 0.34x (7e4-2.6e5 flops per row), the deposited 1000-grain bed
+  // 0.95x (2.2e4), but a 50-grain tiled bed 1.22x (1.1e4), the deposited 100-grain bed 1.8x (1.8e3) and the
+  // 50-fragment grain 1.5x: between 1.1e4 and 2.2e4. No CI or nightly scene reaches it (their single-grain
+  // systems stay below 2e3 flops per row), so they factorise by KLU as before, to the bit.
   BodyFactorisation body_factorisation = BodyFactorisation::kAuto;
   double umfpack_flops_per_row = 1.5e4;
   // kProxNewton, augmented Lagrangian steps (body form): Anderson acceleration of the outer iteration on

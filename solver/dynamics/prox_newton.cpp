@@ -18,6 +18,7 @@
 
 #include "solver/dynamics/alart_curnier.h"
 #include "solver/dynamics/anderson.h"
+#include "solver/dynamics/blas_threads.h"
 #include "solver/dynamics/delassus_operator.h"
 #include "solver/dynamics/local_coulomb.h"
 
@@ -147,11 +148,13 @@ double amd_lu_flops_per_row(const SparseMat& A) {
 // SuiteSparse's UMFPACK (multifrontal: dense frontal matrices through the BLAS): the symbolic analysis once
 // from the pattern alone (so that it does not depend on the first system's values), a numeric factorisation
 // per Newton system, UMFPACK's defaults otherwise (its strategy, AMD order and threshold pivoting) but no
-// iterative refinement in the solve, as KLU and SparseLU have none (the Newton direction needs no more). A
-// singular system counts as a failed factorisation.
+// iterative refinement in the solve, as KLU and SparseLU have none (the Newton direction needs no more), and
+// the BLAS on one thread (blas_threads.h). A singular system counts as a failed factorisation. Its bits depend
+// on the BLAS the system provides (reference or OpenBLAS, and OpenBLAS's kernel for the CPU), KLU's do not.
 class UmfpackLu {
  public:
   UmfpackLu() {
+    detail::use_single_threaded_blas();   // blas_threads.h: why
     umfpack_di_defaults(control_);
     control_[UMFPACK_IRSTEP] = 0;
   }

@@ -1,0 +1,39 @@
+// The BLAS under UMFPACK runs on one thread (solver/dynamics/blas_threads.h).
+#include "solver/dynamics/blas_threads.h"
+
+#include <gtest/gtest.h>
+
+#include <thread>
+
+#include "solver/dynamics/friction_solver.h"
+#include "tests/dynamics/friction_test_problems.h"
+
+namespace crush {
+namespace {
+
+using test::random_body_form;
+
+// A body-form solve factorised by UMFPACK leaves an OpenBLAS on one thread. Without the call in UmfpackLu, the
+// pthread OpenBLAS that install-deps brings keeps one thread per core (2 here), and this fails. With another
+// BLAS there is nothing to check.
+TEST(BlasThreads, UmfpackSolveLeavesOpenBlasOnOneThread) {
+  Rng rng(31);
+  const FrictionContactProblem p = random_body_form(rng, 12, 200, 0.4);
+  FrictionSolverOptions o;
+  o.method = FrictionMethod::kProxNewton;
+  o.body_inner = BodyInnerSolver::kAlartCurnier;
+  o.body_factorisation = BodyFactorisation::kUmfpack;
+  o.tolerance = 1e-9;
+  Eigen::VectorXd r, u;
+  const FrictionSolverResult res = solve_friction_contact(p, o, r, u);
+  ASSERT_EQ(res.status, FrictionSolveStatus::kConverged) << res.error;
+  EXPECT_GT(res.umfpack_factorisations, 0);
+  const int threads = detail::openblas_threads();
+  if (threads < 0) GTEST_SKIP() << "the BLAS of this process is not OpenBLAS";
+  EXPECT_EQ(threads, 1) << "hardware threads: " << std::thread::hardware_concurrency();
+  EXPECT_TRUE(detail::use_single_threaded_blas());   // idempotent: found again, still one thread
+  EXPECT_EQ(detail::openblas_threads(), 1);
+}
+
+}  // namespace
+}  // namespace crush
