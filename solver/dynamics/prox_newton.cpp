@@ -154,7 +154,6 @@ double amd_lu_flops_per_row(const SparseMat& A) {
 class UmfpackLu {
  public:
   UmfpackLu() {
-    detail::use_single_threaded_blas();   // blas_threads.h: why
     umfpack_di_defaults(control_);
     control_[UMFPACK_IRSTEP] = 0;
   }
@@ -166,6 +165,7 @@ class UmfpackLu {
   UmfpackLu& operator=(const UmfpackLu&) = delete;
 
   bool analyze(const SparseMat& A) {
+    detail::use_single_threaded_blas();   // blas_threads.h: why; only where UMFPACK is used
     const int n = static_cast<int>(A.rows());
     return umfpack_di_symbolic(n, n, A.outerIndexPtr(), A.innerIndexPtr(), nullptr, &symbolic_, control_, info_) ==
            UMFPACK_OK;
@@ -215,29 +215,31 @@ class BodySystem {
       add_contact_blocks(op_.link(c), offsets_[static_cast<std::size_t>(c)], g, pattern_);
     }
     if (!analyzed_) {
-      supernodal_ = choice_ == BodyFactorisation::kSupernodal;
-      umfpack_ = choice_ == BodyFactorisation::kUmfpack ||
-                 (choice_ == BodyFactorisation::kAuto && amd_lu_flops_per_row(pattern_.matrix()) > umfpack_threshold_);
-      if (umfpack_) {
+      kind_ = choice_;
+      if (kind_ == BodyFactorisation::kAuto)
+        kind_ = amd_lu_flops_per_row(pattern_.matrix()) > umfpack_threshold_ ? BodyFactorisation::kUmfpack
+                                                                            : BodyFactorisation::kKlu;
+      if (kind_ == BodyFactorisation::kUmfpack) {
         if (!umf_.analyze(pattern_.matrix())) return false;
-      } else if (supernodal_) {
+      } else if (kind_ == BodyFactorisation::kSupernodal) {
         slu_.analyzePattern(pattern_.matrix());
       } else {
         lu_.analyzePattern(pattern_.matrix());
       }
       analyzed_ = true;
     }
-    if (umfpack_) {
-      ++res_.umfpack_factorisations;
-      return umf_.factorize(pattern_.matrix());
+    switch (kind_) {
+      case BodyFactorisation::kUmfpack:
+        ++res_.umfpack_factorisations;
+        return umf_.factorize(pattern_.matrix());
+      case BodyFactorisation::kSupernodal:
+        ++res_.supernodal_factorisations;
+        slu_.factorize(pattern_.matrix());
+        return slu_.info() == Eigen::Success;
+      default:
+        lu_.factorize(pattern_.matrix());
+        return lu_.info() == Eigen::Success;
     }
-    if (supernodal_) {
-      ++res_.supernodal_factorisations;
-      slu_.factorize(pattern_.matrix());
-      return slu_.info() == Eigen::Success;
-    }
-    lu_.factorize(pattern_.matrix());
-    return lu_.info() == Eigen::Success;
   }
 
   bool solve(const Eigen::VectorXd& F, Eigen::VectorXd& dr, Eigen::VectorXd& du) {
@@ -250,9 +252,9 @@ class BodySystem {
       if (l.b1 >= 0) rhs.segment<6>(6 * l.b1).noalias() -= l.J1.transpose() * y;
     }
     Eigen::VectorXd dv;
-    if (umfpack_) {
+    if (kind_ == BodyFactorisation::kUmfpack) {
       if (!umf_.solve(pattern_.matrix(), rhs, dv)) return false;
-    } else if (supernodal_) {
+    } else if (kind_ == BodyFactorisation::kSupernodal) {
       dv = slu_.solve(rhs);
       if (slu_.info() != Eigen::Success) return false;
     } else {
@@ -285,8 +287,7 @@ class BodySystem {
   Eigen::SparseLU<SparseMat, Eigen::COLAMDOrdering<int>> slu_;
   UmfpackLu umf_;
   bool analyzed_ = false;
-  bool supernodal_ = false;
-  bool umfpack_ = false;
+  BodyFactorisation kind_ = BodyFactorisation::kKlu;   // choice_ resolved at the first system (never kAuto)
 };
 
 // ------------------------------------------------------------------ local form: a 3m x 3m system
