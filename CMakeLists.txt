@@ -74,17 +74,19 @@ target_link_libraries(crush_fclib INTERFACE ${FCLIB_LIB} ${HDF5_C_LIBRARIES} ${H
 
 # SuiteSparse KLU and UMFPACK (libsuitesparse-dev): the sparse LUs of prox Newton's Alart-Curnier systems (KLU
 # where the factors stay sparse, UMFPACK where they fill in; measured against each other and Eigen's SparseLU:
-# README, "The contact solve").
+# README, "The contact solve"), and CHOLMOD: the supernodal Cholesky of its augmented Lagrangian steps where
+# Eigen's SimplicialLDLT fills in.
 find_path(KLU_INCLUDE_DIR klu.h PATH_SUFFIXES suitesparse REQUIRED)
 find_library(KLU_LIB klu REQUIRED)
 find_library(UMFPACK_LIB umfpack REQUIRED)
+find_library(CHOLMOD_LIB cholmod REQUIRED)
 find_library(BTF_LIB btf REQUIRED)
 find_library(AMD_LIB amd REQUIRED)
 find_library(COLAMD_LIB colamd REQUIRED)
 find_library(SUITESPARSECONFIG_LIB suitesparseconfig REQUIRED)
 add_library(crush_klu INTERFACE)
 target_include_directories(crush_klu SYSTEM INTERFACE ${KLU_INCLUDE_DIR})
-target_link_libraries(crush_klu INTERFACE ${KLU_LIB} ${UMFPACK_LIB} ${BTF_LIB} ${AMD_LIB} ${COLAMD_LIB} ${SUITESPARSECONFIG_LIB})
+target_link_libraries(crush_klu INTERFACE ${KLU_LIB} ${UMFPACK_LIB} ${CHOLMOD_LIB} ${BTF_LIB} ${AMD_LIB} ${COLAMD_LIB} ${SUITESPARSECONFIG_LIB})
 
 # Debian's python (with python3-vtk9, matplotlib, numpy) lives at /usr/bin/python3; the first python3 on PATH may not.
 find_program(CRUSHBENCH_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)

@@ -1,7 +1,7 @@
 // Friction-contact problems captured from a world's steps (World::set_solve_observer) with their warm starts
-// and options, and solved again with the body form's LU set (FrictionSolverOptions::body_factorisation): the
-// paired factorisation benchmarks of bench_scene (Factorisation/*) and bench_nscd
-// (BM_DepositedPackingFactorisation).
+// and options, and solved again with the body form's LU set (FrictionSolverOptions::body_factorisation) or the
+// augmented Lagrangian's Cholesky (primal_factorisation): the paired factorisation benchmarks of bench_scene
+// (Factorisation/*) and bench_nscd (BM_DepositedPackingFactorisation, BM_DepositedPackingPrimalFactorisation).
 #pragma once
 
 #include <algorithm>
@@ -28,24 +28,31 @@ inline World::SolveObserver capture_into(std::vector<CapturedSolve>& out) {
 }
 
 struct ResolveTotals {
-  long newton = 0, supernodal = 0, umfpack = 0, unconverged = 0, contacts = 0;
+  long newton = 0, supernodal = 0, umfpack = 0, cholmod = 0, unconverged = 0, contacts = 0;
   double max_error = 0.0;
 };
 
-// Solves each captured problem again from its warm start with its options and the LU `f`; adds to `t`.
-inline void resolve_all(const std::vector<CapturedSolve>& solves, BodyFactorisation f, ResolveTotals& t) {
+// Solves each captured problem again from its warm start with its options as `set` changes them; adds to `t`.
+template <class SetOptions>
+void resolve_all(const std::vector<CapturedSolve>& solves, const SetOptions& set, ResolveTotals& t) {
   for (const CapturedSolve& k : solves) {
     FrictionSolverOptions o = k.options;
-    o.body_factorisation = f;
+    set(o);
     Eigen::VectorXd r = k.r0, u;
     const FrictionSolverResult res = solve_friction_contact(k.problem, o, r, u);
     t.newton += res.newton_iterations;
     t.supernodal += res.supernodal_factorisations;
     t.umfpack += res.umfpack_factorisations;
+    t.cholmod += res.cholmod_factorisations;
     t.unconverged += res.status == FrictionSolveStatus::kConverged ? 0 : 1;
     t.contacts += k.problem.contacts;
     t.max_error = std::max(t.max_error, res.error);
   }
+}
+
+// The same with the body form's LU `f`.
+inline void resolve_all(const std::vector<CapturedSolve>& solves, BodyFactorisation f, ResolveTotals& t) {
+  resolve_all(solves, [f](FrictionSolverOptions& o) { o.body_factorisation = f; }, t);
 }
 
 }  // namespace crush::bench

@@ -158,28 +158,36 @@ BENCHMARK(BM_DepositedPackingStepConvergedOnce)
 // UMFPACK (3), or left to kAuto (0; by AMD's flop count per row, FrictionSolverOptions::umfpack_flops_per_row).
 // CPU time per solve; counters: solves, newton (mean per solve), supernodal and umfpack (mean factorisations
 // of each per solve), unconverged, contacts (mean points).
-void BM_DepositedPackingFactorisation(benchmark::State& state) {
-  static std::map<int, std::vector<bench::CapturedSolve>> cache;
-  const int n = static_cast<int>(state.range(0));
+// The problems of the first `steps` prox Newton steps at the loading settings of the n-grain packing, with their
+// warm starts and options (built once per run).
+const std::vector<bench::CapturedSolve>* captured_steps(int n, int steps) {
+  static std::map<std::pair<int, int>, std::vector<bench::CapturedSolve>> cache;
   Packing& p = packing(n);
-  if (!p.ok) {
-    state.SkipWithError("packing build failed");
-    return;
-  }
-  auto it = cache.find(n);
+  if (!p.ok) return nullptr;
+  auto it = cache.find({n, steps});
   if (it == cache.end()) {
     std::vector<bench::CapturedSolve> solves;
     World w = *p.world;
     w.mutable_params().solver_method = FrictionMethod::kProxNewton;
     w.set_solve_observer(bench::capture_into(solves));
-    for (int step = 0; step < 4; ++step) w.step();
-    it = cache.emplace(n, std::move(solves)).first;
+    for (int step = 0; step < steps; ++step) w.step();
+    it = cache.emplace(std::make_pair(n, steps), std::move(solves)).first;
+  }
+  return &it->second;
+}
+
+void BM_DepositedPackingFactorisation(benchmark::State& state) {
+  const int n = static_cast<int>(state.range(0));
+  const std::vector<bench::CapturedSolve>* captured = captured_steps(n, 4);
+  if (!captured) {
+    state.SkipWithError("packing build failed");
+    return;
   }
   const auto f = static_cast<BodyFactorisation>(state.range(1));
   bench::ResolveTotals t;
-  for (auto _ : state) bench::resolve_all(it->second, f, t);
-  const double solves = static_cast<double>(state.iterations()) * static_cast<double>(it->second.size());
-  state.counters["solves"] = static_cast<double>(it->second.size());
+  for (auto _ : state) bench::resolve_all(*captured, f, t);
+  const double solves = static_cast<double>(state.iterations()) * static_cast<double>(captured->size());
+  state.counters["solves"] = static_cast<double>(captured->size());
   state.counters["newton"] = static_cast<double>(t.newton) / solves;
   state.counters["supernodal"] = static_cast<double>(t.supernodal) / solves;
   state.counters["umfpack"] = static_cast<double>(t.umfpack) / solves;
@@ -189,6 +197,45 @@ void BM_DepositedPackingFactorisation(benchmark::State& state) {
 BENCHMARK(BM_DepositedPackingFactorisation)
     ->ArgsProduct({{100, 1000}, {1, 2, 0, 3}})
     ->ArgNames({"grains", "lu"})
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(1);
+
+// The augmented Lagrangian's Cholesky (FrictionSolverOptions::primal_factorisation: 1 SimplicialLDLT, 2 CHOLMOD's
+// supernodal LLT, 0 kAuto) on the problem of the first prox Newton step of a deposited packing, paired: solved
+// again from its warm start with the augmented Lagrangian as the only inner solver (every factorisation is then
+// one of its Hessians) and at most 30 Newton iterations (the same problem for each; 30 keeps the 3000-grain case
+// to about a minute). Counters as BM_DepositedPackingFactorisation's, and s_per_newton (CPU) and cholmod
+// (CHOLMOD factorisations per solve).
+//   build/bench_nscd --benchmark_filter=BM_DepositedPackingPrimalFactorisation --benchmark_repetitions=3
+//     --benchmark_enable_random_interleaving=true --benchmark_format=json   (one line)
+void BM_DepositedPackingPrimalFactorisation(benchmark::State& state) {
+  const int n = static_cast<int>(state.range(0));
+  const std::vector<bench::CapturedSolve>* captured = captured_steps(n, 1);
+  if (!captured) {
+    state.SkipWithError("packing build failed");
+    return;
+  }
+  const auto f = static_cast<PrimalFactorisation>(state.range(1));
+  bench::ResolveTotals t;
+  const auto set = [f](FrictionSolverOptions& o) {
+    o.body_inner = BodyInnerSolver::kPrimalAugmentedLagrangian;
+    o.primal_factorisation = f;
+    o.max_newton_iterations = 30;
+  };
+  for (auto _ : state) bench::resolve_all(*captured, set, t);
+  const double solves = static_cast<double>(state.iterations()) * static_cast<double>(captured->size());
+  state.counters["solves"] = static_cast<double>(captured->size());
+  state.counters["newton"] = static_cast<double>(t.newton) / solves;
+  state.counters["cholmod"] = static_cast<double>(t.cholmod) / solves;
+  // CPU seconds per Newton iteration (a rate over the benchmark's CPU time, inverted).
+  state.counters["s_per_newton"] = benchmark::Counter(static_cast<double>(t.newton), benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  state.counters["unconverged"] = static_cast<double>(t.unconverged);
+  state.counters["max_error"] = t.max_error;
+  state.counters["contacts"] = static_cast<double>(t.contacts) / solves;
+}
+BENCHMARK(BM_DepositedPackingPrimalFactorisation)
+    ->ArgsProduct({{100, 1000, 3000}, {1, 2, 0}})
+    ->ArgNames({"grains", "cholesky"})
     ->Unit(benchmark::kMillisecond)
     ->Iterations(1);
 

@@ -45,6 +45,13 @@ enum class BodyInnerSolver : std::uint8_t { kHybrid = 0, kAlartCurnier, kPrimalA
 // FrictionSolverOptions::umfpack_flops_per_row, else KLU.
 enum class BodyFactorisation : std::uint8_t { kAuto = 0, kKlu, kSupernodal, kUmfpack };
 
+// How kProxNewton factorises the augmented Lagrangian's Hessian of a body-form problem (symmetric positive
+// definite, 6n x 6n over the bodies, prox_newton.cpp's PrimalSystem): Eigen's SimplicialLDLT (scalar, up-looking:
+// fast while the factor stays sparse), SuiteSparse's CHOLMOD supernodal LLT (dense supernodes through the BLAS:
+// fast where the factor fills in), or, kAuto, CHOLMOD only where AMD's flop count of the LDL^T (from the
+// Hessian's pattern) exceeds FrictionSolverOptions::cholmod_flops_per_row, else SimplicialLDLT.
+enum class PrimalFactorisation : std::uint8_t { kAuto = 0, kSimplicial, kSupernodal };
+
 struct FrictionSolverOptions {
   FrictionMethod method = FrictionMethod::kGaussSeidel;
   double tolerance = 1e-8;      // on fc3d_error
@@ -78,6 +85,14 @@ struct FrictionSolverOptions {
   // systems stay below 2e3 flops per row), so they factorise by KLU as before, to the bit.
   BodyFactorisation body_factorisation = BodyFactorisation::kAuto;
   double umfpack_flops_per_row = 1.5e4;
+  // kProxNewton on a body-form problem: the Cholesky factorisation of its augmented Lagrangian steps (above),
+  // and kAuto's threshold in flops per row of the LDL^T. 6e3 by measurement (README, "The contact solve"; CPU,
+  // CHOLMOD / SimplicialLDLT, two runs): in the solver, on the first loading step of deposited beds, 0.28-0.39x
+  // at 3000 grains (3.4e4 flops per row) and 0.36-0.63x at 1000 (1.1e4), but 0.99-1.13x at 100 (1.9e3); alone
+  // the Hessians 0.17x at 10 000 grains (1.1e5) and 0.32x on the 500-fragment grain (1.3e5), but 1.4x on CI-bed
+  // step 7300 (3.2e3) and 1.8x on step 4736 of a prox-loaded bed (1.8e3). No CI or nightly scene reaches it.
+  PrimalFactorisation primal_factorisation = PrimalFactorisation::kAuto;
+  double cholmod_flops_per_row = 6e3;
   // kProxNewton, augmented Lagrangian steps (body form): Anderson acceleration of the outer iteration on
   // the multipliers and De Saxce's term, over the last `anderson_memory` steps (anderson.h); 0: off.
   // 5 by measurement (README, "The contact solve": never more than 2% more Newton iterations on our exported
@@ -131,6 +146,9 @@ struct FrictionSolverResult {
   // others: KLU).
   int supernodal_factorisations = 0;
   int umfpack_factorisations = 0;
+  // prox Newton, body form: augmented Lagrangian factorisations by CHOLMOD (counted in factorisations; the
+  // others of that phase: SimplicialLDLT).
+  int cholmod_factorisations = 0;
   long long local_not_converged = 0;  // local solves that hit their cap (their last iterate was used)
   int bad_block = -1;              // first contact whose diagonal block was rejected
 };

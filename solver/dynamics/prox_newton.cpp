@@ -14,6 +14,7 @@
 #include <Eigen/SparseLU>
 
 #include <amd.h>
+#include <cholmod.h>
 #include <umfpack.h>
 
 #include "solver/dynamics/alart_curnier.h"
@@ -133,16 +134,17 @@ void add_contact_blocks(const Link& l, const std::array<int, 4>& o, const Mat3& 
   }
 }
 
-// The flops of an LU of a matrix with the (symmetric) pattern of A in AMD's order, without pivoting, per row:
-// AMD's own count (divisions and twice the multiply-subtract pairs). -1 when AMD fails.
-double amd_lu_flops_per_row(const SparseMat& A) {
+// The flops of an LU (lu) or an LDL^T (!lu) of a matrix with the (symmetric) pattern of A in AMD's order,
+// without pivoting, per row: AMD's own count (divisions and twice the multiply-subtract pairs). -1 when AMD
+// fails.
+double amd_flops_per_row(const SparseMat& A, bool lu) {
   const int n = static_cast<int>(A.rows());
   if (n == 0) return 0.0;
   std::vector<int> perm(static_cast<std::size_t>(n));
   double control[AMD_CONTROL], info[AMD_INFO];
   amd_defaults(control);
   if (amd_order(n, A.outerIndexPtr(), A.innerIndexPtr(), perm.data(), control, info) < AMD_OK) return -1.0;
-  return (info[AMD_NDIV] + 2.0 * info[AMD_NMULTSUBS_LU]) / n;
+  return (info[AMD_NDIV] + 2.0 * info[lu ? AMD_NMULTSUBS_LU : AMD_NMULTSUBS_LDL]) / n;
 }
 
 // SuiteSparse's UMFPACK (multifrontal: dense frontal matrices through the BLAS): the symbolic analysis once
@@ -188,6 +190,70 @@ class UmfpackLu {
   void* numeric_ = nullptr;
 };
 
+// SuiteSparse's CHOLMOD, supernodal LLT (dense supernodes through the BLAS) of a symmetric positive definite
+// matrix given with both triangles (the lower one is read): the symbolic analysis once from the pattern, with
+// CHOLMOD's default choice of ordering, a numeric factorisation per system, and the BLAS on one thread
+// (blas_threads.h). A matrix that is not positive definite counts as a failed factorisation. Its C interface
+// directly, as for UMFPACK (Eigen's wrapper is a matrix view that also draws a -Wnull-dereference from GCC 12).
+class CholmodLlt {
+ public:
+  CholmodLlt() {
+    cholmod_start(&common_);
+    common_.supernodal = CHOLMOD_SUPERNODAL;
+  }
+  ~CholmodLlt() {
+    if (factor_) cholmod_free_factor(&factor_, &common_);
+    cholmod_finish(&common_);
+  }
+  CholmodLlt(const CholmodLlt&) = delete;
+  CholmodLlt& operator=(const CholmodLlt&) = delete;
+
+  bool analyze(SparseMat& A) {
+    detail::use_single_threaded_blas();   // blas_threads.h: why; only where CHOLMOD is used
+    cholmod_sparse view = view_of(A);
+    factor_ = cholmod_analyze(&view, &common_);
+    return factor_ != nullptr && common_.status == CHOLMOD_OK;
+  }
+  bool factorize(SparseMat& A) {
+    cholmod_sparse view = view_of(A);
+    return cholmod_factorize(&view, factor_, &common_) && common_.status == CHOLMOD_OK &&
+           factor_->minor == factor_->n;
+  }
+  bool solve(const Eigen::VectorXd& b, Eigen::VectorXd& x) {
+    cholmod_dense rhs{};
+    rhs.nrow = rhs.nzmax = rhs.d = static_cast<std::size_t>(b.size());
+    rhs.ncol = 1;
+    rhs.x = const_cast<double*>(b.data());   // read only
+    rhs.xtype = CHOLMOD_REAL;
+    rhs.dtype = CHOLMOD_DOUBLE;
+    cholmod_dense* out = cholmod_solve(CHOLMOD_A, factor_, &rhs, &common_);
+    if (!out) return false;
+    x = Eigen::Map<const Eigen::VectorXd>(static_cast<const double*>(out->x), b.size());
+    cholmod_free_dense(&out, &common_);
+    return true;
+  }
+
+ private:
+  static cholmod_sparse view_of(SparseMat& A) {
+    cholmod_sparse v{};
+    v.nrow = static_cast<std::size_t>(A.rows());
+    v.ncol = static_cast<std::size_t>(A.cols());
+    v.nzmax = static_cast<std::size_t>(A.nonZeros());
+    v.p = A.outerIndexPtr();
+    v.i = A.innerIndexPtr();
+    v.x = A.valuePtr();
+    v.stype = -1;   // symmetric, the lower triangle read
+    v.itype = CHOLMOD_INT;
+    v.xtype = CHOLMOD_REAL;
+    v.dtype = CHOLMOD_DOUBLE;
+    v.sorted = 1;
+    v.packed = 1;
+    return v;
+  }
+  cholmod_common common_{};
+  cholmod_factor* factor_ = nullptr;
+};
+
 // ------------------------------------------------------------------ body form: a 6n x 6n system
 // Factorised by KLU, by UMFPACK, or by Eigen's supernodal SparseLU (COLAMD order, partial pivoting; its dense
 // kernels are Eigen's own, compiled for generic x86-64), chosen once per system by options.body_factorisation
@@ -217,7 +283,7 @@ class BodySystem {
     if (!analyzed_) {
       kind_ = choice_;
       if (kind_ == BodyFactorisation::kAuto)
-        kind_ = amd_lu_flops_per_row(pattern_.matrix()) > umfpack_threshold_ ? BodyFactorisation::kUmfpack
+        kind_ = amd_flops_per_row(pattern_.matrix(), true) > umfpack_threshold_ ? BodyFactorisation::kUmfpack
                                                                             : BodyFactorisation::kKlu;
       if (kind_ == BodyFactorisation::kUmfpack) {
         if (!umf_.analyze(pattern_.matrix())) return false;
@@ -625,9 +691,14 @@ PhaseEnd alart_curnier_phase(Solve<Op>& S, int stall_budget) {
 // eigenvalues in [0, 1]: the matrix is positive definite however redundant the contacts) and an Armijo
 // line search on L itself, which always finds descent; then lambda_c <- P_K(lambda_c - rho_c y_c) and s is
 // refreshed. At a fixed point lambda and dv solve the original problem (lambda = r).
+//
+// H is factorised by Eigen's SimplicialLDLT or by CHOLMOD's supernodal LLT (CholmodLlt), chosen once per system
+// by options.primal_factorisation (kAuto: CHOLMOD where AMD's flop count of the LDL^T per row exceeds
+// options.cholmod_flops_per_row). CHOLMOD's bits depend on the BLAS, as UMFPACK's do.
 class PrimalSystem {
  public:
-  explicit PrimalSystem(const detail::BodyOperator& op) : op_(op) {
+  PrimalSystem(const detail::BodyOperator& op, const FrictionSolverOptions& opt, FrictionSolverResult& res)
+      : op_(op), choice_(opt.primal_factorisation), cholmod_threshold_(opt.cholmod_flops_per_row), res_(res) {
     build_body_pattern(op, pattern_, offsets_, mass_offset_);
   }
 
@@ -643,14 +714,27 @@ class PrimalSystem {
       add_contact_blocks(op_.link(c), offsets_[static_cast<std::size_t>(c)], g, pattern_);
     }
     if (!analyzed_) {
-      ldlt_.analyzePattern(pattern_.matrix());
+      cholmod_ = choice_ == PrimalFactorisation::kSupernodal ||
+                 (choice_ == PrimalFactorisation::kAuto && amd_flops_per_row(pattern_.matrix(), false) > cholmod_threshold_);
+      if (cholmod_) {
+        if (!chol_.analyze(pattern_.matrix())) return false;
+      } else {
+        ldlt_.analyzePattern(pattern_.matrix());
+      }
       analyzed_ = true;
+    }
+    if (cholmod_) {
+      ++res_.cholmod_factorisations;
+      return chol_.factorize(pattern_.matrix());
     }
     ldlt_.factorize(pattern_.matrix());
     return ldlt_.info() == Eigen::Success;
   }
 
   bool solve(const Eigen::VectorXd& rhs, Eigen::VectorXd& x) {
+    if (cholmod_) {
+      return chol_.solve(rhs, x) && x.allFinite();
+    }
     x = ldlt_.solve(rhs);
     return ldlt_.info() == Eigen::Success && x.allFinite();
   }
@@ -660,8 +744,13 @@ class PrimalSystem {
   BlockPattern pattern_;
   std::vector<std::array<int, 4>> offsets_;
   std::vector<int> mass_offset_;
+  const PrimalFactorisation choice_;
+  const double cholmod_threshold_;
+  FrictionSolverResult& res_;
   Eigen::SimplicialLDLT<SparseMat, Eigen::Lower> ldlt_;
+  CholmodLlt chol_;
   bool analyzed_ = false;
+  bool cholmod_ = false;   // choice_ resolved at the first system
 };
 
 // `stagnation_steps` >= 0: the phase also ends (kStalled) after that many proximal steps without a new best
@@ -686,7 +775,7 @@ PhaseEnd augmented_lagrangian_phase(Solve<Op>& S, int stagnation_steps) {
       s[static_cast<std::size_t>(c)] = p.mu[static_cast<std::size_t>(c)] * std::hypot(uu(3 * c + 1), uu(3 * c + 2));
   };
   refresh_s(u);
-  PrimalSystem sys(op);
+  PrimalSystem sys(op, S.opt, res);
   std::vector<Mat3> D(static_cast<std::size_t>(m));
   const Eigen::Index n3 = 3 * static_cast<Eigen::Index>(m);
   Eigen::VectorXd y(n3), jd(n3), pk(n3), vt, yt, pt_(n3);

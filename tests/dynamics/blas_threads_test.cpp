@@ -35,5 +35,26 @@ TEST(BlasThreads, UmfpackSolveLeavesOpenBlasOnOneThread) {
   EXPECT_EQ(detail::openblas_threads(), 1);
 }
 
+// The same for CHOLMOD, which the augmented Lagrangian's Hessians take above a threshold (0 here). Each test
+// runs in its own process (gtest_discover_tests), so this one sees only CHOLMOD's call.
+TEST(BlasThreads, CholmodSolveLeavesOpenBlasOnOneThread) {
+  Rng rng(37);
+  const FrictionContactProblem p = random_body_form(rng, 12, 200, 0.4);
+  FrictionSolverOptions o;
+  o.method = FrictionMethod::kProxNewton;
+  o.body_inner = BodyInnerSolver::kPrimalAugmentedLagrangian;
+  o.primal_factorisation = PrimalFactorisation::kAuto;
+  o.cholmod_flops_per_row = 0.0;
+  o.tolerance = 1e-9;
+  Eigen::VectorXd r, u;
+  const FrictionSolverResult res = solve_friction_contact(p, o, r, u);
+  ASSERT_EQ(res.status, FrictionSolveStatus::kConverged) << res.error;
+  EXPECT_GT(res.cholmod_factorisations, 0);
+  EXPECT_EQ(res.umfpack_factorisations, 0);
+  const int threads = detail::openblas_threads();
+  if (threads < 0) GTEST_SKIP() << "the BLAS of this process is not OpenBLAS";
+  EXPECT_EQ(threads, 1) << "hardware threads: " << std::thread::hardware_concurrency();
+}
+
 }  // namespace
 }  // namespace crush

@@ -343,6 +343,52 @@ TEST(FrictionSolver, ProxNewtonBodyFormFactorisesByKluSupernodalLuOrUmfpack) {
   EXPECT_EQ(r_low, r_umf);
 }
 
+// The augmented Lagrangian's Hessian by SimplicialLDLT or CHOLMOD: both converge to the tolerance, the counters
+// say which ran, and kAuto below its threshold is SimplicialLDLT to the bit (so every tier keeps its results).
+TEST(FrictionSolver, ProxNewtonAugmentedLagrangianFactorisesBySimplicialLdltOrCholmod) {
+  Rng rng(29);
+  auto solve = [](const FrictionContactProblem& p, PrimalFactorisation f, Eigen::VectorXd& r, double threshold = 6e3) {
+    FrictionSolverOptions o;
+    EXPECT_EQ(o.cholmod_flops_per_row, 6e3);
+    EXPECT_EQ(o.primal_factorisation, PrimalFactorisation::kAuto);
+    o.cholmod_flops_per_row = threshold;
+    o.method = FrictionMethod::kProxNewton;
+    o.body_inner = BodyInnerSolver::kPrimalAugmentedLagrangian;   // every factorisation is then a Hessian's
+    o.primal_factorisation = f;
+    o.tolerance = 1e-9;
+    o.max_newton_iterations = 3000;
+    Eigen::VectorXd u;
+    return solve_friction_contact(p, o, r, u);
+  };
+  for (int trial = 0; trial < 5; ++trial) {
+    const FrictionContactProblem p = random_body_form(rng, 4 + 2 * trial, 12 + 6 * trial, rng.uniform(0.1, 0.8));
+    Eigen::VectorXd r_simplicial, r_cholmod, r_auto, r_low;
+    const FrictionSolverResult simplicial = solve(p, PrimalFactorisation::kSimplicial, r_simplicial);
+    const FrictionSolverResult cholmod = solve(p, PrimalFactorisation::kSupernodal, r_cholmod);
+    const FrictionSolverResult automatic = solve(p, PrimalFactorisation::kAuto, r_auto);
+    const FrictionSolverResult low = solve(p, PrimalFactorisation::kAuto, r_low, 0.0);
+    for (const FrictionSolverResult* res : {&simplicial, &cholmod, &low}) {
+      ASSERT_EQ(res->status, FrictionSolveStatus::kConverged) << "trial " << trial << " error " << res->error;
+      EXPECT_LE(res->error, 1e-9);
+      EXPECT_GT(res->factorisations, 0);
+    }
+    EXPECT_DOUBLE_EQ(fc3d_error(p, r_cholmod), cholmod.error);
+    expect_in_cone(p, r_cholmod);
+    EXPECT_EQ(simplicial.cholmod_factorisations, 0);
+    EXPECT_EQ(cholmod.cholmod_factorisations, cholmod.factorisations);
+    EXPECT_EQ(low.cholmod_factorisations, low.factorisations);
+    EXPECT_EQ(low.newton_iterations, cholmod.newton_iterations) << trial;
+    EXPECT_EQ(r_low, r_cholmod) << trial;
+    // The two factorisations differ by rounding only, but the paths need not agree: rounding turns the Anderson
+    // acceleration's and the line search's decisions (trial 2: 15 Newton iterations against 24), and with more
+    // contact rows than body coordinates r is not unique. Each path is judged by its own error (above).
+    // Small systems stay below the threshold: kAuto is SimplicialLDLT, bit for bit.
+    EXPECT_EQ(automatic.cholmod_factorisations, 0) << trial;
+    EXPECT_EQ(automatic.newton_iterations, simplicial.newton_iterations) << trial;
+    EXPECT_EQ(r_auto, r_simplicial) << trial;
+  }
+}
+
 TEST(FrictionSolver, SameProblemSameBits) {
   Rng a(19), b(19);
   const FrictionContactProblem pa = random_body_form(a, 6, 30, 0.6);
