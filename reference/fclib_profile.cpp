@@ -8,6 +8,7 @@
 #include <stdexcept>
 
 #include "reference/siconos_fc3d.h"
+#include "solver/dynamics/blas_threads.h"
 #include "solver/dynamics/friction_solver.h"
 
 namespace crush {
@@ -120,6 +121,11 @@ ProfileRecord run_profile_solve(const FrictionContactProblem& problem, const Pro
                                 const ProfileRunOptions& options) {
   const ChildOutcome child = run_in_child(
       [&]() -> std::string {
+        // Every solver on one thread, the BLAS included: Siconos' NSN_AC and PROX factorise through LAPACK, and
+        // with the pthread OpenBLAS's thread per core (this machine's libblas.so.3, blas_threads.h) they took
+        // 6-9x longer on Confeti-ex13-Fc3D-SBM while the other core was busy (NSN_AC 0.09-0.12 s against
+        // 0.013 s, PROX 0.83-0.98 s against 0.11-0.15 s; `fclib-solve` with and without OPENBLAS_NUM_THREADS=1).
+        detail::use_single_threaded_blas();
         std::vector<double> times;
         SolveAttempt a;
         double total = 0.0;

@@ -15,6 +15,7 @@
 #include <gtest/gtest.h>
 
 #include "solver/common/rng.h"
+#include "solver/dynamics/blas_threads.h"
 #include "solver/dynamics/friction_solver.h"
 
 namespace crush {
@@ -142,6 +143,23 @@ TEST(FclibProfile, ShortSolvesAreRepeatedAndTheMedianReported) {
   const ProfileRecord r = run_profile_solve(p, by_name(profile_solvers(), "crush_gauss_seidel"), 1e-8, o);
   EXPECT_EQ(r.outcome, ProfileOutcome::kSolved) << r.reason;
   EXPECT_EQ(r.repetitions, 9);
+}
+
+// Every profile solve runs with the BLAS on one thread (Siconos' NSN_AC and PROX factorise through it). The
+// solver below reports the child's OpenBLAS thread count as its iterations; without the call in
+// run_profile_solve's child the pthread OpenBLAS keeps one thread per core (2 here) and this fails.
+TEST(FclibProfile, SolvesRunTheBlasOnOneThread) {
+  const FrictionContactProblem p = small_problem(3, 11);
+  const ProfileSolver gs = by_name(profile_solvers(), "crush_gauss_seidel");
+  const ProfileSolver reports{"reports_blas_threads", [&gs](const FrictionContactProblem& q, double tol) {
+                                SolveAttempt a = gs.solve(q, tol);
+                                a.iterations = detail::openblas_threads();
+                                return a;
+                              }};
+  const ProfileRecord r = run_profile_solve(p, reports, 1e-8, quick());
+  ASSERT_EQ(r.outcome, ProfileOutcome::kSolved) << r.reason;
+  if (r.iterations < 0) GTEST_SKIP() << "the BLAS of this process is not OpenBLAS";
+  EXPECT_EQ(r.iterations, 1) << "hardware threads: " << std::thread::hardware_concurrency();
 }
 
 TEST(FclibProfile, CapReachedIsNotConvergedWithTheErrorReached) {
