@@ -151,13 +151,6 @@ BENCHMARK(BM_DepositedPackingStepConvergedOnce)
     ->Unit(benchmark::kMillisecond)
     ->Iterations(1);
 
-// The body form's sparse LUs (FrictionSolverOptions::body_factorisation) on a packing's converged steps,
-// paired: the problems of BM_DepositedPackingStepConverged's steps (prox Newton at 1e-6: the untimed first
-// step and the three timed ones, captured once per N by World::set_solve_observer with their warm starts and
-// options) are each solved again with the LU forced to KLU (range(1) = 1), to the supernodal SparseLU (2), to
-// UMFPACK (3), or left to kAuto (0; by AMD's flop count per row, FrictionSolverOptions::umfpack_flops_per_row).
-// CPU time per solve; counters: solves, newton (mean per solve), supernodal and umfpack (mean factorisations
-// of each per solve), unconverged, contacts (mean points).
 // The problems of the first `steps` prox Newton steps at the loading settings of the n-grain packing, with their
 // warm starts and options (built once per run).
 const std::vector<bench::CapturedSolve>* captured_steps(int n, int steps) {
@@ -176,6 +169,24 @@ const std::vector<bench::CapturedSolve>* captured_steps(int n, int steps) {
   return &it->second;
 }
 
+// The counters both paired benchmarks report: solves, newton (mean per solve), unconverged, contacts (mean
+// points); returns the number of solves the means divide by.
+double resolve_counters(benchmark::State& state, const bench::ResolveTotals& t, std::size_t captured) {
+  const double solves = static_cast<double>(state.iterations()) * static_cast<double>(captured);
+  state.counters["solves"] = static_cast<double>(captured);
+  state.counters["newton"] = static_cast<double>(t.newton) / solves;
+  state.counters["unconverged"] = static_cast<double>(t.unconverged);
+  state.counters["contacts"] = static_cast<double>(t.contacts) / solves;
+  return solves;
+}
+
+// The body form's sparse LUs (FrictionSolverOptions::body_factorisation) on a packing's converged steps,
+// paired: the problems of BM_DepositedPackingStepConverged's steps (prox Newton at 1e-6: the untimed first
+// step and the three timed ones, captured once per N by World::set_solve_observer with their warm starts and
+// options) are each solved again with the LU forced to KLU (range(1) = 1), to the supernodal SparseLU (2), to
+// UMFPACK (3), or left to kAuto (0; by AMD's flop count per row, FrictionSolverOptions::umfpack_flops_per_row).
+// CPU time per solve; counters: solves, newton (mean per solve), supernodal and umfpack (mean factorisations
+// of each per solve), unconverged, contacts (mean points).
 void BM_DepositedPackingFactorisation(benchmark::State& state) {
   const int n = static_cast<int>(state.range(0));
   const std::vector<bench::CapturedSolve>* captured = captured_steps(n, 4);
@@ -186,13 +197,9 @@ void BM_DepositedPackingFactorisation(benchmark::State& state) {
   const auto f = static_cast<BodyFactorisation>(state.range(1));
   bench::ResolveTotals t;
   for (auto _ : state) bench::resolve_all(*captured, f, t);
-  const double solves = static_cast<double>(state.iterations()) * static_cast<double>(captured->size());
-  state.counters["solves"] = static_cast<double>(captured->size());
-  state.counters["newton"] = static_cast<double>(t.newton) / solves;
+  const double solves = resolve_counters(state, t, captured->size());
   state.counters["supernodal"] = static_cast<double>(t.supernodal) / solves;
   state.counters["umfpack"] = static_cast<double>(t.umfpack) / solves;
-  state.counters["unconverged"] = static_cast<double>(t.unconverged);
-  state.counters["contacts"] = static_cast<double>(t.contacts) / solves;
 }
 BENCHMARK(BM_DepositedPackingFactorisation)
     ->ArgsProduct({{100, 1000}, {1, 2, 0, 3}})
@@ -223,15 +230,11 @@ void BM_DepositedPackingPrimalFactorisation(benchmark::State& state) {
     o.max_newton_iterations = 30;
   };
   for (auto _ : state) bench::resolve_all(*captured, set, t);
-  const double solves = static_cast<double>(state.iterations()) * static_cast<double>(captured->size());
-  state.counters["solves"] = static_cast<double>(captured->size());
-  state.counters["newton"] = static_cast<double>(t.newton) / solves;
+  const double solves = resolve_counters(state, t, captured->size());
   state.counters["cholmod"] = static_cast<double>(t.cholmod) / solves;
   // CPU seconds per Newton iteration (a rate over the benchmark's CPU time, inverted).
   state.counters["s_per_newton"] = benchmark::Counter(static_cast<double>(t.newton), benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
-  state.counters["unconverged"] = static_cast<double>(t.unconverged);
   state.counters["max_error"] = t.max_error;
-  state.counters["contacts"] = static_cast<double>(t.contacts) / solves;
 }
 BENCHMARK(BM_DepositedPackingPrimalFactorisation)
     ->ArgsProduct({{100, 1000, 3000}, {1, 2, 0}})

@@ -1,4 +1,5 @@
-// The BLAS under UMFPACK (prox_newton.cpp) runs on one thread.
+// The BLAS under UMFPACK and CHOLMOD (prox_newton.cpp) and under the performance profile's solvers
+// (reference/fclib_profile.cpp) runs on one thread.
 //
 // Debian's libblas.so.3 is an alternative: the reference BLAS, or OpenBLAS (pthread, OpenMP or serial). The
 // Siconos numerics package that install-deps installs depends on libopenblas0, i.e. the pthread OpenBLAS,
